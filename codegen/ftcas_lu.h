@@ -1,0 +1,45 @@
+/* Fixed-pattern sparse LU for the implicit step Jacobian.
+ *
+ * The symbolic work (ordering, complete fill pattern, entry map) is done once at model
+ * generation time by ftcas.runtime.sparse_lu.analyse(); at run time only values change, so
+ * factor/solve never pivot, never allocate and keep no state between calls: every array
+ * they touch is supplied by the caller, which makes them safe to run concurrently on
+ * independent workspaces.
+ */
+#ifndef FTCAS_LU_H
+#define FTCAS_LU_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+  int n;
+  int nnz_a;        /* entries of the original matrix pattern (CSR) */
+  int nnz_lu;       /* entries of the filled pattern of P A P^T (L strictly below diag, U on/above) */
+  const int* rowptr;   /* n+1, CSR of the filled permuted pattern, column indices sorted ascending */
+  const int* colind;   /* nnz_lu */
+  const int* diag;     /* n: position of the diagonal entry of each permuted row within colind */
+  const int* perm;     /* n: perm[k] = original index of permuted row/column k */
+  const int* a2lu;     /* nnz_a: position in lu[] of each original CSR entry (in original CSR order) */
+} ftcas_lu_pattern;
+
+#define FTCAS_LU_OK 0
+#define FTCAS_LU_SINGULAR 1     /* |pivot| <= pivot_tol * (max abs entry of that original row), or pivot not finite */
+
+/* lu[nnz_lu] := L\U factors of the matrix whose original CSR values are a[nnz_a]
+   (duplicate pattern entries are summed). iwork: n ints scratch. pivot_tol >= 0.
+   On a bad pivot, or a non-finite value in a factor row, returns FTCAS_LU_SINGULAR and
+   sets *bad_index (if not NULL) to the ORIGINAL row index; lu[] is then garbage. */
+int ftcas_lu_factor(const ftcas_lu_pattern* p, const double* a, double* lu, int* iwork,
+                    double pivot_tol, int* bad_index);
+
+/* b[n] (original ordering) := A^{-1} b, in place. work: n doubles scratch.
+   lu must come from a successful ftcas_lu_factor with the same pattern. */
+void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, double* work);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FTCAS_LU_H */

@@ -1,0 +1,125 @@
+/* ftcas runtime: the compiled model (constant, shareable) and per-instance step driver.
+ *
+ * A model is a set of element arrays, each applying one generated kernel to `count` elements
+ * through fixed index maps (MuJoCo-style split: ftcas_model is constant data, ftcas_instance owns
+ * all run-time memory). The step solves the generalized-alpha residual with Newton's method and a
+ * fixed-pattern sparse LU; no heap allocation and no global state inside a step, so instances may
+ * run side by side and in threads.
+ */
+#ifndef FTCAS_RUNTIME_H
+#define FTCAS_RUNTIME_H
+
+#include "ftcas_lu.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FTCAS_ABI_VERSION 1
+
+/* status codes */
+#define FTCAS_OK 0
+#define FTCAS_ERR_INPUT 1      /* a NaN or infinite input, state or time step */
+#define FTCAS_ERR_NEWTON 2     /* Newton did not converge, even after step halving */
+#define FTCAS_ERR_SINGULAR 3   /* the step Jacobian is singular */
+#define FTCAS_ERR_KERNEL 4     /* a kernel failed or produced a non-finite residual */
+#define FTCAS_ERR_ARG 5        /* a bad argument (null pointer, h <= 0) */
+#define FTCAS_ERR_MEMORY 6     /* allocation failed (only at instance creation) */
+
+/* CasADi's generated-function signature (generated with casadi_int = int) */
+typedef int (*ftcas_fn)(const double** arg, double** res, int* iw, double* w, int mem);
+typedef int (*ftcas_work_fn)(int* sz_arg, int* sz_res, int* sz_iw, int* sz_w);
+
+/* the four functions of one element kernel; every one takes the arguments
+ * (q, v, z, w, modes, u, p, t, c): see ftcas/modeling/kernel.py */
+typedef struct {
+  const char* name;
+  ftcas_fn eval;       /* -> (r local residual, J local Jacobian nonzeros) */
+  ftcas_fn mass;       /* -> local mass/capacity nonzeros */
+  ftcas_fn output;     /* -> per-element outputs */
+  ftcas_fn update;     /* -> modes after an accepted step */
+  ftcas_work_fn eval_work, mass_work, output_work, update_work;
+} ftcas_kernel;
+
+typedef struct {
+  const char* name;
+  int kernel;              /* index into ftcas_model.kernels */
+  int count;
+  int nq, nz, nw;          /* local variables: x_loc = [q; z; w] */
+  int nmode, nu, np, ny;
+  int nnz_jac, nnz_mass;
+  const int* xmap;         /* count * (nq+nz+nw): global x index, -1 = ground (fixed zero) */
+  const int* umap;         /* nu: global input index */
+  int mode_off;            /* modes of element e: modes[mode_off + e*nmode ...] */
+  int y_off;               /* outputs of element e: y[y_off + e*ny ...] */
+  const double* params;    /* count * np */
+  const int* jac_pos;      /* count * nnz_jac: position in the global Jacobian values, -1 = skip */
+  const int* mass_pos;     /* count * nnz_mass: position in the global mass values, -1 = skip */
+} ftcas_array;
+
+typedef struct {
+  int abi_version;
+  int nq, nz, nw, nx, nu, nmode, ny, narrays, nkernels;
+  const ftcas_array* arrays;
+  const ftcas_kernel* kernels;
+  int jac_nnz;
+  const int* jac_rowptr;   /* CSR of the step Jacobian (nx x nx) */
+  const int* jac_colind;
+  int mass_nnz;
+  const int* mass_rowptr;  /* CSR of the mass/capacity matrix over rows of q and z */
+  const int* mass_colind;
+  const int* mass_to_jac;  /* position of each mass entry in the Jacobian values */
+  ftcas_lu_pattern lu;     /* symbolic LU of the Jacobian pattern */
+  double alpha_m, alpha_f, beta, gamma;
+  double newton_tol, newton_rtol, pivot_tol;
+  int newton_max_iter, max_halvings;
+  const double* nominal;          /* nx: scale of each unknown in the convergence test */
+  const char* const* var_names;   /* nx, or NULL */
+  const char* const* input_names; /* nu, or NULL */
+  int ngout;                      /* global outputs: sums of per-element outputs */
+  const int* gout_ptr;            /* ngout + 1 */
+  const int* gout_idx;
+} ftcas_model;
+
+typedef struct ftcas_instance ftcas_instance;
+
+typedef struct {
+  long long steps, newton_iterations, halvings, mode_changes, failed_steps;
+  int last_newton_iterations;
+  double min_step;
+} ftcas_stats;
+
+/* create / destroy: the only functions that allocate */
+ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen);
+void ftcas_free(ftcas_instance* s);
+
+/* state: t, x (nx), v (nq), modes (nmode), u (nu); NULL keeps the current value */
+int ftcas_set_state(ftcas_instance* s, double t, const double* x, const double* v, const double* modes,
+                    const double* u);
+void ftcas_get_state(const ftcas_instance* s, double* t, double* x, double* v, double* acc, double* modes,
+                     double* u);
+/* consistent accelerations, state rates and algebraic variables at the current state */
+int ftcas_initialize(ftcas_instance* s);
+/* static equilibrium (v = 0, rates = 0) at fixed inputs, Newton from the current x */
+int ftcas_static(ftcas_instance* s, int max_iter);
+/* advance from t to t + h with inputs u_next (nu, or NULL = hold) at t + h */
+int ftcas_step(ftcas_instance* s, double h, const double* u_next);
+/* nsteps steps of size h; u_traj (nsteps x nu, row-major) or NULL; records (each may be NULL):
+ * x_rec nsteps x nx, y_rec nsteps x ny, g_rec nsteps x ngout */
+int ftcas_simulate(ftcas_instance* s, int nsteps, double h, const double* u_traj, double* x_rec, double* y_rec,
+                   double* g_rec);
+/* per-element outputs (ny) and global outputs (ngout) at the current state; either may be NULL */
+int ftcas_outputs(ftcas_instance* s, double* y, double* g);
+/* summed element residual r (nx) and Jacobian values (jac_nnz, may be NULL) at a given point, with
+ * Jacobian coefficients c = (cq, cv, cz, cw); no inertia terms */
+int ftcas_eval(ftcas_instance* s, const double* x, const double* v, const double* u, const double* modes, double t,
+               const double* c, double* r, double* jac);
+/* mass/capacity values (mass_nnz) */
+void ftcas_mass_values(const ftcas_instance* s, double* mass);
+const char* ftcas_message(const ftcas_instance* s);
+void ftcas_get_stats(const ftcas_instance* s, ftcas_stats* stats);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

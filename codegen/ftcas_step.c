@@ -1,0 +1,518 @@
+/* ftcas step driver: generalized-alpha residual, Newton iterations, step halving, modes.
+ * See ftcas/discretize/scheme.py for the scheme and ftcas_runtime.h for the API. */
+#include "ftcas_runtime.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define FTCAS_MAX_DEPTH 16
+
+struct ftcas_instance {
+  const ftcas_model* m;
+  double t;
+  double *x, *v, *acc;                /* acc = [a (nq); z' (nz)] */
+  double *x_old, *v_old, *acc_old;
+  double *u, *ua, *u_depth;           /* ua: inputs at the alpha point; u_depth: (FTCAS_MAX_DEPTH+1) x nu inputs of halved steps */
+  double *modes;
+  double *xa, *va, *acc_m;            /* evaluation point of the alpha scheme */
+  double *r, *jac, *lu, *dx, *mass;
+  int* lu_iwork;
+  double* lu_work;
+  /* element-local buffers, sized for the largest array */
+  double *xloc, *vloc, *uloc, *rloc, *jloc, *yloc, *mloc;
+  const double** arg;
+  double** res;
+  int* iw;
+  double* w;
+  ftcas_stats stats;
+  char msg[512];
+};
+
+static int fail(ftcas_instance* s, int code, const char* fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(s->msg, sizeof(s->msg), fmt, ap);
+  va_end(ap);
+  return code;
+}
+
+static const char* var_name(const ftcas_model* m, int i, char* buf, int n) {
+  if (m->var_names && i >= 0 && i < m->nx) return m->var_names[i];
+  snprintf(buf, n, "x[%d]", i);
+  return buf;
+}
+
+static void work_max(ftcas_work_fn f, int* a, int* r, int* iw, int* w) {
+  int sa = 0, sr = 0, si = 0, sw = 0;
+  if (!f) return;
+  f(&sa, &sr, &si, &sw);
+  if (sa > *a) *a = sa;
+  if (sr > *r) *r = sr;
+  if (si > *iw) *iw = si;
+  if (sw > *w) *w = sw;
+}
+
+void ftcas_free(ftcas_instance* s) {
+  if (!s) return;
+  free(s->x); free(s->v); free(s->acc); free(s->x_old); free(s->v_old); free(s->acc_old);
+  free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
+  free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_work);
+  free(s->xloc); free(s->vloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
+  free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s);
+}
+
+static double* dalloc(size_t n, int* ok) {
+  double* p = (double*)calloc(n ? n : 1, sizeof(double));
+  if (!p) *ok = 0;
+  return p;
+}
+
+/* element-local evaluation: gather, call kernel function `which`, return its status */
+enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE };
+
+static void gather(ftcas_instance* s, const ftcas_array* a, int e, const double* x, const double* v) {
+  const int nx = a->nq + a->nz + a->nw;
+  const int* xm = a->xmap + (size_t)e * nx;
+  for (int j = 0; j < nx; ++j) s->xloc[j] = xm[j] >= 0 ? x[xm[j]] : 0.0;
+  for (int j = 0; j < a->nq; ++j) s->vloc[j] = xm[j] >= 0 ? v[xm[j]] : 0.0;
+}
+
+static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const double* modes, double t,
+                const double* c, double* out0, double* out1) {
+  const ftcas_kernel* k = &s->m->kernels[a->kernel];
+  ftcas_fn f = which == K_EVAL ? k->eval : which == K_MASS ? k->mass : which == K_OUTPUT ? k->output : k->update;
+  s->arg[0] = s->xloc;
+  s->arg[1] = s->vloc;
+  s->arg[2] = s->xloc + a->nq;
+  s->arg[3] = s->xloc + a->nq + a->nz;
+  s->arg[4] = modes ? modes + a->mode_off + (size_t)e * a->nmode : NULL;
+  s->arg[5] = s->uloc;
+  s->arg[6] = a->params + (size_t)e * a->np;
+  s->arg[7] = &t;
+  s->arg[8] = c;
+  s->res[0] = out0;
+  s->res[1] = out1;
+  return f(s->arg, s->res, s->iw, s->w, 0);
+}
+
+static void gather_inputs(ftcas_instance* s, const ftcas_array* a, const double* u) {
+  for (int j = 0; j < a->nu; ++j) s->uloc[j] = u[a->umap[j]];
+}
+
+/* r = sum of element residuals at (x, v, u, t); jac (if not NULL) += element Jacobians with c */
+static int assemble(ftcas_instance* s, const double* x, const double* v, const double* u, const double* modes,
+                    double t, const double* c, double* r, double* jac) {
+  const ftcas_model* m = s->m;
+  memset(r, 0, sizeof(double) * m->nx);
+  if (jac) memset(jac, 0, sizeof(double) * m->jac_nnz);
+  for (int ia = 0; ia < m->narrays; ++ia) {
+    const ftcas_array* a = &m->arrays[ia];
+    const int nx = a->nq + a->nz + a->nw;
+    gather_inputs(s, a, u);
+    for (int e = 0; e < a->count; ++e) {
+      gather(s, a, e, x, v);
+      if (call(s, a, e, K_EVAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
+        return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", m->kernels[a->kernel].name, a->name, e);
+      const int* xm = a->xmap + (size_t)e * nx;
+      for (int j = 0; j < nx; ++j) {
+        if (!isfinite(s->rloc[j]))
+          return fail(s, FTCAS_ERR_KERNEL, "non-finite residual in element %s[%d] (local variable %d) at t=%.9g",
+                      a->name, e, j, t);
+        if (xm[j] >= 0) r[xm[j]] += s->rloc[j];
+      }
+      if (jac) {
+        const int* jp = a->jac_pos + (size_t)e * a->nnz_jac;
+        for (int k = 0; k < a->nnz_jac; ++k)
+          if (jp[k] >= 0) jac[jp[k]] += s->jloc[k];
+      }
+    }
+  }
+  return FTCAS_OK;
+}
+
+/* r[q,z rows] += M * rate;  jac[mass entries] += (c_mass for q rows, c_cap for z rows) * M */
+static void add_inertia(ftcas_instance* s, const double* rate, double c_mass, double c_cap, double* r, double* jac) {
+  const ftcas_model* m = s->m;
+  for (int i = 0; i < m->nq + m->nz; ++i) {
+    const double ci = i < m->nq ? c_mass : c_cap;
+    for (int k = m->mass_rowptr[i]; k < m->mass_rowptr[i + 1]; ++k) {
+      r[i] += s->mass[k] * rate[m->mass_colind[k]];
+      if (jac) jac[m->mass_to_jac[k]] += ci * s->mass[k];
+    }
+  }
+}
+
+static int factor_solve(ftcas_instance* s, double t) {
+  const ftcas_model* m = s->m;
+  int bad = -1;
+  /* the LU works on the Jacobian's CSR values directly: a2lu maps them into lu[] */
+  if (ftcas_lu_factor(&m->lu, s->jac, s->lu, s->lu_iwork, m->pivot_tol, &bad) != FTCAS_LU_OK) {
+    char buf[32];
+    return fail(s, FTCAS_ERR_SINGULAR,
+                "singular Jacobian at t=%.9g: no pivot for the equation of %s (a dof without mass or stiffness, "
+                "or an algebraic variable its equation does not determine)",
+                t, var_name(m, bad, buf, sizeof buf));
+  }
+  for (int i = 0; i < m->nx; ++i) s->dx[i] = -s->r[i];
+  ftcas_lu_solve(&m->lu, s->lu, s->dx, s->lu_work);
+  return FTCAS_OK;
+}
+
+ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
+  if (!m || m->abi_version != FTCAS_ABI_VERSION) {
+    if (err) snprintf(err, errlen, "model is NULL or built for another ftcas runtime ABI");
+    return NULL;
+  }
+  ftcas_instance* s = (ftcas_instance*)calloc(1, sizeof(ftcas_instance));
+  if (!s) {
+    if (err) snprintf(err, errlen, "out of memory");
+    return NULL;
+  }
+  s->m = m;
+  int ok = 1;
+  const int nx = m->nx, nqz = m->nq + m->nz;
+  s->x = dalloc(nx, &ok); s->x_old = dalloc(nx, &ok); s->xa = dalloc(nx, &ok);
+  s->v = dalloc(m->nq, &ok); s->v_old = dalloc(m->nq, &ok); s->va = dalloc(m->nq, &ok);
+  s->acc = dalloc(nqz, &ok); s->acc_old = dalloc(nqz, &ok); s->acc_m = dalloc(nqz, &ok);
+  s->u = dalloc(m->nu, &ok); s->ua = dalloc(m->nu, &ok);
+  s->u_depth = dalloc((size_t)(FTCAS_MAX_DEPTH + 1) * (m->nu ? m->nu : 1), &ok);
+  s->modes = dalloc(m->nmode, &ok);
+  s->r = dalloc(nx, &ok); s->dx = dalloc(nx, &ok); s->jac = dalloc(m->jac_nnz, &ok);
+  s->lu = dalloc(m->lu.nnz_lu, &ok); s->lu_work = dalloc(nx, &ok);
+  s->lu_iwork = (int*)calloc(nx ? nx : 1, sizeof(int));
+  s->mass = dalloc(m->mass_nnz, &ok);
+  int mx = 1, mj = 1, mu = 1, my = 1, mm = 1, mmode = 1;
+  int sa = 9, sr = 2, si = 0, sw = 0;
+  for (int ia = 0; ia < m->narrays; ++ia) {
+    const ftcas_array* a = &m->arrays[ia];
+    const int n = a->nq + a->nz + a->nw;
+    if (n > mx) mx = n;
+    if (a->nnz_jac > mj) mj = a->nnz_jac;
+    if (a->nu > mu) mu = a->nu;
+    if (a->ny > my) my = a->ny;
+    if (a->nnz_mass > mm) mm = a->nnz_mass;
+    if (a->nmode > mmode) mmode = a->nmode;
+  }
+  for (int k = 0; k < m->nkernels; ++k) {
+    const ftcas_kernel* kk = &m->kernels[k];
+    work_max(kk->eval_work, &sa, &sr, &si, &sw);
+    work_max(kk->mass_work, &sa, &sr, &si, &sw);
+    work_max(kk->output_work, &sa, &sr, &si, &sw);
+    work_max(kk->update_work, &sa, &sr, &si, &sw);
+  }
+  s->xloc = dalloc(mx, &ok); s->vloc = dalloc(mx, &ok); s->uloc = dalloc(mu, &ok); s->rloc = dalloc(mx, &ok);
+  s->jloc = dalloc(mj, &ok); s->yloc = dalloc(my > mmode ? my : mmode, &ok); s->mloc = dalloc(mm, &ok);
+  s->arg = (const double**)calloc(sa, sizeof(double*));
+  s->res = (double**)calloc(sr, sizeof(double*));
+  s->iw = (int*)calloc(si ? si : 1, sizeof(int));
+  s->w = dalloc(sw, &ok);
+  if (!ok || !s->lu_iwork || !s->arg || !s->res || !s->iw) {
+    ftcas_free(s);
+    if (err) snprintf(err, errlen, "out of memory creating an instance of %d unknowns", nx);
+    return NULL;
+  }
+  /* mass and capacity: constant for the life of the instance */
+  for (int ia = 0; ia < m->narrays; ++ia) {
+    const ftcas_array* a = &m->arrays[ia];
+    if (!a->nnz_mass) continue;
+    for (int e = 0; e < a->count; ++e) {
+      if (call(s, a, e, K_MASS, NULL, 0.0, NULL, s->mloc, NULL)) {
+        if (err) snprintf(err, errlen, "mass kernel failed on %s[%d]", a->name, e);
+        ftcas_free(s);
+        return NULL;
+      }
+      const int* mp = a->mass_pos + (size_t)e * a->nnz_mass;
+      for (int k = 0; k < a->nnz_mass; ++k)
+        if (mp[k] >= 0) s->mass[mp[k]] += s->mloc[k];
+    }
+  }
+  for (int k = 0; k < m->mass_nnz; ++k) {
+    if (!isfinite(s->mass[k])) {
+      if (err) snprintf(err, errlen, "non-finite mass or capacity entry %d", k);
+      ftcas_free(s);
+      return NULL;
+    }
+  }
+  s->stats.min_step = INFINITY;
+  s->msg[0] = '\0';
+  return s;
+}
+
+static int check_finite(ftcas_instance* s, const double* a, int n, const char* what, const char* const* names) {
+  for (int i = 0; i < n; ++i)
+    if (!isfinite(a[i])) {
+      if (names) return fail(s, FTCAS_ERR_INPUT, "%s %s is not finite (%g)", what, names[i], a[i]);
+      return fail(s, FTCAS_ERR_INPUT, "%s[%d] is not finite (%g)", what, i, a[i]);
+    }
+  return FTCAS_OK;
+}
+
+int ftcas_set_state(ftcas_instance* s, double t, const double* x, const double* v, const double* modes,
+                    const double* u) {
+  if (!s) return FTCAS_ERR_ARG;
+  const ftcas_model* m = s->m;
+  if (!isfinite(t)) return fail(s, FTCAS_ERR_INPUT, "time is not finite");
+  int st;
+  if (x && (st = check_finite(s, x, m->nx, "state", m->var_names))) return st;
+  if (v && (st = check_finite(s, v, m->nq, "velocity of", m->var_names))) return st;
+  if (modes && (st = check_finite(s, modes, m->nmode, "mode", NULL))) return st;
+  if (u && (st = check_finite(s, u, m->nu, "input", m->input_names))) return st;
+  s->t = t;
+  if (x) memcpy(s->x, x, sizeof(double) * m->nx);
+  if (v) memcpy(s->v, v, sizeof(double) * m->nq);
+  if (modes) memcpy(s->modes, modes, sizeof(double) * m->nmode);
+  if (u) memcpy(s->u, u, sizeof(double) * m->nu);
+  return FTCAS_OK;
+}
+
+void ftcas_get_state(const ftcas_instance* s, double* t, double* x, double* v, double* acc, double* modes,
+                     double* u) {
+  const ftcas_model* m = s->m;
+  if (t) *t = s->t;
+  if (x) memcpy(x, s->x, sizeof(double) * m->nx);
+  if (v) memcpy(v, s->v, sizeof(double) * m->nq);
+  if (acc) memcpy(acc, s->acc, sizeof(double) * (m->nq + m->nz));
+  if (modes) memcpy(modes, s->modes, sizeof(double) * m->nmode);
+  if (u) memcpy(u, s->u, sizeof(double) * m->nu);
+}
+
+static double correction_norm(const ftcas_instance* s, int* worst) {
+  const ftcas_model* m = s->m;
+  double err = 0.0;
+  for (int i = 0; i < m->nx; ++i) {
+    const double scale = m->newton_tol * m->nominal[i] + m->newton_rtol * fabs(s->x[i]);
+    const double e = fabs(s->dx[i]) / scale;
+    if (!(e <= err)) {   /* also catches NaN */
+      err = e;
+      *worst = i;
+      if (!isfinite(e)) return INFINITY;
+    }
+  }
+  return err;
+}
+
+int ftcas_initialize(ftcas_instance* s) {
+  if (!s) return FTCAS_ERR_ARG;
+  const ftcas_model* m = s->m;
+  const int nqz = m->nq + m->nz;
+  const double c[4] = {0.0, 0.0, 0.0, 1.0};
+  int st, worst = -1;
+  double err = INFINITY;
+  memset(s->acc, 0, sizeof(double) * nqz);
+  for (int it = 0; it < m->newton_max_iter; ++it) {
+    if ((st = assemble(s, s->x, s->v, s->u, s->modes, s->t, c, s->r, s->jac))) return st;
+    add_inertia(s, s->acc, 1.0, 1.0, s->r, s->jac);
+    if ((st = factor_solve(s, s->t))) return st;
+    for (int i = 0; i < nqz; ++i) s->acc[i] += s->dx[i];
+    for (int i = nqz; i < m->nx; ++i) s->x[i] += s->dx[i];
+    /* accelerations enter linearly: only the algebraic part needs a convergence test */
+    err = 0.0;
+    for (int i = nqz; i < m->nx; ++i) {
+      const double e = fabs(s->dx[i]) / (m->newton_tol * m->nominal[i] + m->newton_rtol * fabs(s->x[i]));
+      if (!(e <= err)) { err = e; worst = i; }
+    }
+    if (m->nw == 0 || err <= 1.0) return FTCAS_OK;
+  }
+  char buf[32];
+  return fail(s, FTCAS_ERR_NEWTON, "initialization did not converge (algebraic variable %s)",
+              var_name(m, worst, buf, sizeof buf));
+}
+
+int ftcas_static(ftcas_instance* s, int max_iter) {
+  if (!s) return FTCAS_ERR_ARG;
+  const ftcas_model* m = s->m;
+  const double c[4] = {1.0, 0.0, 1.0, 1.0};
+  int st, worst = -1;
+  memset(s->v, 0, sizeof(double) * m->nq);
+  memset(s->acc, 0, sizeof(double) * (m->nq + m->nz));
+  for (int it = 0; it < max_iter; ++it) {
+    if ((st = assemble(s, s->x, s->v, s->u, s->modes, s->t, c, s->r, s->jac))) return st;
+    if ((st = factor_solve(s, s->t))) return st;
+    for (int i = 0; i < m->nx; ++i) s->x[i] += s->dx[i];
+    if (correction_norm(s, &worst) <= 1.0) return FTCAS_OK;
+  }
+  char buf[32];
+  return fail(s, FTCAS_ERR_NEWTON, "static equilibrium not found in %d Newton iterations (largest correction in %s)",
+              max_iter, var_name(m, worst, buf, sizeof buf));
+}
+
+/* accelerations, velocities and rates at n+1 from the unknown x (Newmark relations) */
+static void kinematics(ftcas_instance* s, double h) {
+  const ftcas_model* m = s->m;
+  const double b = m->beta, g = m->gamma;
+  for (int i = 0; i < m->nq; ++i) {
+    const double a = (s->x[i] - s->x_old[i] - h * s->v_old[i]) / (b * h * h) - (0.5 / b - 1.0) * s->acc_old[i];
+    s->acc[i] = a;
+    s->v[i] = s->v_old[i] + h * ((1.0 - g) * s->acc_old[i] + g * a);
+  }
+  for (int i = m->nq; i < m->nq + m->nz; ++i)
+    s->acc[i] = (s->x[i] - s->x_old[i] - h * (1.0 - g) * s->acc_old[i]) / (g * h);
+}
+
+static void restore(ftcas_instance* s) {
+  const ftcas_model* m = s->m;
+  memcpy(s->x, s->x_old, sizeof(double) * m->nx);
+  memcpy(s->v, s->v_old, sizeof(double) * m->nq);
+  memcpy(s->acc, s->acc_old, sizeof(double) * (m->nq + m->nz));
+}
+
+static int update_modes(ftcas_instance* s) {
+  const ftcas_model* m = s->m;
+  for (int ia = 0; ia < m->narrays; ++ia) {
+    const ftcas_array* a = &m->arrays[ia];
+    if (!a->nmode) continue;
+    gather_inputs(s, a, s->u);
+    for (int e = 0; e < a->count; ++e) {
+      gather(s, a, e, s->x, s->v);
+      if (call(s, a, e, K_UPDATE, s->modes, s->t, NULL, s->yloc, NULL))
+        return fail(s, FTCAS_ERR_KERNEL, "mode update failed on %s[%d]", a->name, e);
+      double* me = s->modes + a->mode_off + (size_t)e * a->nmode;
+      for (int k = 0; k < a->nmode; ++k) {
+        if (me[k] != s->yloc[k]) s->stats.mode_changes++;
+        me[k] = s->yloc[k];
+      }
+    }
+  }
+  return FTCAS_OK;
+}
+
+/* one generalized-alpha step of size h without halving */
+static int step_once(ftcas_instance* s, double h, const double* u_next) {
+  const ftcas_model* m = s->m;
+  const int nx = m->nx, nq = m->nq, nqz = m->nq + m->nz;
+  const double am = m->alpha_m, af = m->alpha_f, b = m->beta, g = m->gamma;
+  const double c_mass = (1.0 - am) / (b * h * h), c_cap = (1.0 - am) / (g * h);
+  const double c[4] = {1.0 - af, (1.0 - af) * g / (b * h), 1.0 - af, 1.0 - af};
+  const double t_a = s->t + (1.0 - af) * h;
+  double* ua = s->ua;
+  int st, worst = -1;
+
+  memcpy(s->x_old, s->x, sizeof(double) * nx);
+  memcpy(s->v_old, s->v, sizeof(double) * nq);
+  memcpy(s->acc_old, s->acc, sizeof(double) * nqz);
+  for (int j = 0; j < m->nu; ++j) ua[j] = (1.0 - af) * u_next[j] + af * s->u[j];
+  /* predictor: constant acceleration */
+  for (int i = 0; i < nq; ++i) s->x[i] += h * s->v[i] + 0.5 * h * h * s->acc[i];
+  for (int i = nq; i < nqz; ++i) s->x[i] += h * s->acc[i];
+
+  st = FTCAS_ERR_NEWTON;
+  int exhausted = 1;
+  for (int it = 1; it <= m->newton_max_iter; ++it) {
+    kinematics(s, h);
+    for (int i = 0; i < nx; ++i) s->xa[i] = (1.0 - af) * s->x[i] + af * s->x_old[i];
+    for (int i = 0; i < nq; ++i) s->va[i] = (1.0 - af) * s->v[i] + af * s->v_old[i];
+    for (int i = 0; i < nqz; ++i) s->acc_m[i] = (1.0 - am) * s->acc[i] + am * s->acc_old[i];
+    if ((st = assemble(s, s->xa, s->va, ua, s->modes, t_a, c, s->r, s->jac))) { exhausted = 0; break; }
+    add_inertia(s, s->acc_m, c_mass, c_cap, s->r, s->jac);
+    if ((st = factor_solve(s, t_a))) { exhausted = 0; break; }
+    for (int i = 0; i < nx; ++i) s->x[i] += s->dx[i];
+    s->stats.newton_iterations++;
+    const double err = correction_norm(s, &worst);
+    if (!isfinite(err)) {
+      char buf[32];
+      st = fail(s, FTCAS_ERR_NEWTON, "Newton diverged at t=%.9g (h=%.3g) in %s", s->t + h, h,
+                var_name(m, worst, buf, sizeof buf));
+      exhausted = 0;
+      break;
+    }
+    if (err <= 1.0) {
+      kinematics(s, h);
+      s->t += h;
+      memcpy(s->u, u_next, sizeof(double) * m->nu);
+      s->stats.steps++;
+      s->stats.last_newton_iterations = it;
+      if (h < s->stats.min_step) s->stats.min_step = h;
+      return update_modes(s);
+    }
+    st = FTCAS_ERR_NEWTON;
+  }
+  if (exhausted) {
+    char buf[32];
+    fail(s, FTCAS_ERR_NEWTON, "Newton did not converge in %d iterations at t=%.9g (h=%.3g); largest correction in %s",
+         m->newton_max_iter, s->t + h, h, var_name(m, worst, buf, sizeof buf));
+  }
+  restore(s);
+  s->stats.failed_steps++;
+  return st;
+}
+
+static int advance(ftcas_instance* s, double h, const double* u_next, int depth) {
+  int st = step_once(s, h, u_next);
+  if (st == FTCAS_OK || st == FTCAS_ERR_INPUT || st == FTCAS_ERR_ARG) return st;
+  if (depth >= s->m->max_halvings || depth >= FTCAS_MAX_DEPTH) return st;
+  s->stats.halvings++;
+  double* u_mid = s->u_depth + (size_t)depth * s->m->nu;
+  for (int j = 0; j < s->m->nu; ++j) u_mid[j] = 0.5 * (s->u[j] + u_next[j]);
+  if ((st = advance(s, 0.5 * h, u_mid, depth + 1))) return st;
+  return advance(s, 0.5 * h, u_next, depth + 1);
+}
+
+int ftcas_step(ftcas_instance* s, double h, const double* u_next) {
+  if (!s) return FTCAS_ERR_ARG;
+  if (!(h > 0.0) || !isfinite(h)) return fail(s, FTCAS_ERR_ARG, "time step must be a positive number, got %g", h);
+  int st;
+  if (u_next && (st = check_finite(s, u_next, s->m->nu, "input", s->m->input_names))) return st;
+  double* u_target = s->u_depth + (size_t)FTCAS_MAX_DEPTH * s->m->nu;
+  memcpy(u_target, u_next ? u_next : s->u, sizeof(double) * s->m->nu);
+  s->msg[0] = '\0';
+  return advance(s, h, u_target, 0);
+}
+
+int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
+  const ftcas_model* m = s->m;
+  double* yy = y;
+  for (int ia = 0; ia < m->narrays; ++ia) {
+    const ftcas_array* a = &m->arrays[ia];
+    if (!a->ny) continue;
+    gather_inputs(s, a, s->u);
+    for (int e = 0; e < a->count; ++e) {
+      gather(s, a, e, s->x, s->v);
+      double* out = s->yloc;
+      if (call(s, a, e, K_OUTPUT, s->modes, s->t, NULL, out, NULL))
+        return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d]", a->name, e);
+      if (yy) memcpy(yy + a->y_off + (size_t)e * a->ny, out, sizeof(double) * a->ny);
+    }
+  }
+  if (g) {
+    if (!yy) return fail(s, FTCAS_ERR_ARG, "global outputs need the per-element output buffer");
+    for (int k = 0; k < m->ngout; ++k) {
+      double sum = 0.0;
+      for (int j = m->gout_ptr[k]; j < m->gout_ptr[k + 1]; ++j) sum += yy[m->gout_idx[j]];
+      g[k] = sum;
+    }
+  }
+  return FTCAS_OK;
+}
+
+int ftcas_simulate(ftcas_instance* s, int nsteps, double h, const double* u_traj, double* x_rec, double* y_rec,
+                   double* g_rec) {
+  if (!s || nsteps < 0) return FTCAS_ERR_ARG;
+  const ftcas_model* m = s->m;
+  int st;
+  if (g_rec && !y_rec) return fail(s, FTCAS_ERR_ARG, "recording global outputs needs y_rec");
+  for (int n = 0; n < nsteps; ++n) {
+    if ((st = ftcas_step(s, h, u_traj ? u_traj + (size_t)n * m->nu : NULL))) return st;
+    if (x_rec) memcpy(x_rec + (size_t)n * m->nx, s->x, sizeof(double) * m->nx);
+    if (y_rec && (st = ftcas_outputs(s, y_rec + (size_t)n * m->ny, g_rec ? g_rec + (size_t)n * m->ngout : NULL)))
+      return st;
+  }
+  return FTCAS_OK;
+}
+
+int ftcas_eval(ftcas_instance* s, const double* x, const double* v, const double* u, const double* modes, double t,
+               const double* c, double* r, double* jac) {
+  if (!s || !x || !r || !c) return FTCAS_ERR_ARG;
+  return assemble(s, x, v ? v : s->v, u ? u : s->u, modes ? modes : s->modes, t, c, r, jac);
+}
+
+void ftcas_mass_values(const ftcas_instance* s, double* mass) {
+  memcpy(mass, s->mass, sizeof(double) * s->m->mass_nnz);
+}
+
+const char* ftcas_message(const ftcas_instance* s) { return s ? s->msg : "no instance"; }
+
+void ftcas_get_stats(const ftcas_instance* s, ftcas_stats* stats) { *stats = s->stats; }

@@ -1,0 +1,102 @@
+"""Implicit time integration schemes of the generalized-alpha family.
+
+One residual serves all of them (Chung and Hulbert 1993, J. Appl. Mech. 60):
+
+    M a_{n+1-am} + f(q_{n+1-af}, v_{n+1-af}, z_{n+1-af}, ...) = 0
+    q_{n+1} = q_n + h v_n + h^2 [(1/2 - beta) a_n + beta a_{n+1}]
+    v_{n+1} = v_n + h [(1 - gamma) a_n + gamma a_{n+1}]
+
+with x_{n+1-a} = (1-a) x_{n+1} + a x_n. First-order states use the same gamma and the same
+alpha weights (Jansen, Whiting and Hulbert 2000): z_{n+1} = z_n + h [(1-gamma) z'_n + gamma z'_{n+1}],
+C z'_{n+1-am} = g(...)_{n+1-af}; with am <= af <= 1/2 that is unconditionally stable and second
+order for both kinds of state, so Maxwell elements and temperatures ride in the same step.
+
+* ``newmark()``: average acceleration (am = af = 0, beta = 1/4, gamma = 1/2): trapezoidal rule,
+  no numerical damping, energy-conserving on linear undamped systems.
+* ``generalized_alpha(rho_inf)``: spectral radius rho_inf at h*omega -> infinity, optimal low-mode accuracy.
+* ``hht(alpha)``: Hilber-Hughes-Taylor, alpha in [-1/3, 0].
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..errors import ModelError
+
+
+@dataclass(frozen=True)
+class Scheme:
+    name: str
+    alpha_m: float
+    alpha_f: float
+    beta: float
+    gamma: float
+
+    def jacobian_coefficients(self, h: float) -> dict[str, float]:
+        """d(residual)/d(unknown at n+1) factors: mass, capacity, position, velocity."""
+        return {
+            "mass": (1 - self.alpha_m) / (self.beta * h * h),
+            "capacity": (1 - self.alpha_m) / (self.gamma * h),
+            "q": 1 - self.alpha_f,
+            "v": (1 - self.alpha_f) * self.gamma / (self.beta * h),
+        }
+
+    def period_ratio(self, omega_h: float) -> float:
+        """Numerical/true period of an undamped oscillator for Newmark (alpha = 0) schemes.
+
+        The displacement obeys x_{n+1} - 2 A x_n + x_{n-1} = 0 with
+        A = 1 - (Omega^2/2) / (1 + beta Omega^2) (gamma = 1/2), so the numerical frequency is
+        arccos(A)/h (Hughes, The Finite Element Method, sec. 9.3).
+        """
+        if self.alpha_m or self.alpha_f or self.gamma != 0.5:
+            raise ValueError("closed-form period ratio implemented for Newmark schemes with gamma = 1/2")
+        big = omega_h
+        a = 1.0 - 0.5 * big * big / (1.0 + self.beta * big * big)
+        return big / math.acos(a)
+
+
+def newmark(beta: float = 0.25, gamma: float = 0.5) -> Scheme:
+    # beta < (gamma + 1/2)^2 / 4 is allowed (linear acceleration, beta = 1/6) but only
+    # conditionally stable; beta = 0 (explicit) has no place in a q-unknown implicit step
+    if gamma < 0.5 or beta <= 0:
+        raise ModelError(f"Newmark needs gamma >= 1/2 and beta > 0, got beta={beta}, gamma={gamma}")
+    return Scheme("newmark", 0.0, 0.0, beta, gamma)
+
+
+def generalized_alpha(rho_inf: float = 0.8) -> Scheme:
+    if not 0.0 <= rho_inf <= 1.0:
+        raise ModelError(f"generalized-alpha rho_inf must be in [0, 1], got {rho_inf}")
+    am = (2 * rho_inf - 1) / (rho_inf + 1)
+    af = rho_inf / (rho_inf + 1)
+    gamma = 0.5 - am + af
+    beta = 0.25 * (1 - am + af) ** 2
+    return Scheme(f"generalized-alpha(rho_inf={rho_inf:g})", am, af, beta, gamma)
+
+
+def hht(alpha: float = -0.1) -> Scheme:
+    if not -1.0 / 3.0 <= alpha <= 0.0:
+        raise ModelError(f"HHT alpha must be in [-1/3, 0], got {alpha}")
+    return Scheme(f"hht(alpha={alpha:g})", 0.0, -alpha, 0.25 * (1 - alpha) ** 2, 0.5 - alpha)
+
+
+def scheme_from_name(spec: str) -> Scheme:
+    """'newmark', 'generalized-alpha[:rho]', 'hht[:alpha]'."""
+    name, _, arg = spec.partition(":")
+    name = name.strip().lower()
+    if name in ("newmark", "average-acceleration", "trapezoidal"):
+        return newmark()
+    if name in ("generalized-alpha", "galpha", "generalized_alpha"):
+        return generalized_alpha(float(arg) if arg else 0.8)
+    if name == "hht":
+        return hht(float(arg) if arg else -0.1)
+    raise ModelError(f"unknown integration scheme {spec!r}; use newmark, generalized-alpha[:rho_inf] or hht[:alpha]")
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Convergence test: max_i |dx_i| / (tol * nominal_i + rtol * |x_i|) <= 1."""
+    tol: float = 1e-10
+    rtol: float = 1e-10
+    max_iter: int = 12
+    max_halvings: int = 6
+    pivot_tol: float = 1e-13

@@ -1,0 +1,395 @@
+"""The flattened system: global unknowns, index maps, sparsity patterns, symbolic functions.
+
+Global unknown vector x = [q (dofs); z (first-order states); w (algebraic)], velocities v for q.
+The flattened equations are
+
+    M [q''; z'] + r(x, v, u, modes, p, t) = 0        (rows of q and z)
+                  r(x, v, u, modes, p, t) = 0        (rows of w)
+
+with r the sum of every element's kernel residual, scattered through fixed index maps. The
+Jacobian pattern is the union of the element patterns, the mass pattern and the diagonal; it is
+known here, before any C is generated, and it is run-time data of the generated code, so the
+number of elements never changes the compiled code.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from ..discretize.scheme import NewtonOptions, Scheme, newmark
+from ..errors import ModelError
+from .kernel import Kernel
+from .system import System
+
+GROUND = -1
+
+
+@dataclass
+class ArrayLayout:
+    name: str
+    kernel_index: int
+    kernel: Kernel
+    count: int
+    xmap: np.ndarray          # count x nx_loc global x index, GROUND for clamped
+    umap: np.ndarray          # nu_loc global input index
+    mode_off: int
+    y_off: int
+    params: np.ndarray        # count x np
+    jac_pos: np.ndarray       # count x nnz_jac position in the global Jacobian values, -1 skip
+    mass_pos: np.ndarray      # count x nnz_mass position in the global mass values, -1 skip
+
+
+@dataclass
+class FlatModel:
+    name: str
+    scheme: Scheme
+    newton: NewtonOptions
+    kernels: list[Kernel]
+    arrays: list[ArrayLayout]
+    nq: int
+    nz: int
+    nw: int
+    var_names: list[str]
+    var_kinds: list[str]
+    nominal: np.ndarray
+    x_start: np.ndarray
+    input_names: list[str]
+    input_defaults: np.ndarray
+    input_units: list[str]
+    mode_names: list[str]
+    mode_start: np.ndarray
+    output_names: list[str]             # per-element outputs, "array[e].name"
+    global_output_names: list[str]
+    gout_ptr: np.ndarray
+    gout_idx: np.ndarray
+    jac_rowptr: np.ndarray
+    jac_colind: np.ndarray
+    mass_rowptr: np.ndarray
+    mass_colind: np.ndarray
+    mass_to_jac: np.ndarray
+    system: System = field(repr=False, default=None)
+
+    # -- sizes --------------------------------------------------------------------------
+    @property
+    def nx(self) -> int:
+        return self.nq + self.nz + self.nw
+
+    @property
+    def nu(self) -> int:
+        return len(self.input_names)
+
+    @property
+    def nmode(self) -> int:
+        return len(self.mode_names)
+
+    @property
+    def ny(self) -> int:
+        return len(self.output_names)
+
+    @property
+    def jac_nnz(self) -> int:
+        return int(self.jac_rowptr[-1])
+
+    @property
+    def jac_density(self) -> float:
+        return self.jac_nnz / float(self.nx * self.nx) if self.nx else 0.0
+
+    @property
+    def n_elements(self) -> int:
+        return sum(a.count for a in self.arrays)
+
+    @property
+    def n_parameters(self) -> int:
+        return int(sum(a.params.size for a in self.arrays))
+
+    @cached_property
+    def lu(self):
+        from ..runtime.sparse_lu import analyse
+        return analyse(self.nx, self.jac_rowptr, self.jac_colind)
+
+    def var_index(self, array: str, var: str, element=None) -> np.ndarray | int:
+        """Global x index of an owned variable (all elements, or one)."""
+        lay = self.layout(array)
+        locals_ = [lv.source for lv in lay.kernel.local]
+        if ("var", var) not in locals_:
+            raise ModelError(f"{array} has no variable {var!r}")
+        col = lay.xmap[:, locals_.index(("var", var))]
+        return col if element is None else int(col[element])
+
+    def layout(self, array: str) -> ArrayLayout:
+        for lay in self.arrays:
+            if lay.name == array:
+                return lay
+        raise ModelError(f"{self.name}: no element array {array!r}")
+
+    def output_index(self, array: str, output: str) -> np.ndarray:
+        lay = self.layout(array)
+        names = lay.kernel.output_names
+        if output not in names:
+            raise ModelError(f"{array} has no output {output!r}; it has {names}")
+        ny = len(names)
+        return lay.y_off + np.arange(lay.count) * ny + names.index(output)
+
+    def param_vector(self) -> np.ndarray:
+        return np.concatenate([lay.params.ravel() for lay in self.arrays]) if self.arrays else np.zeros(0)
+
+    # -- symbolic (CasADi) view: reference evaluation, linearisation, IDAS, OCP ------------
+    def _mapped(self, which: str, x, v, u, m, p, t, c):
+        """Evaluate one kernel function for every element with Function.map; returns per-array results."""
+        x_ext = ca.vertcat(x, 0)
+        v_ext = ca.vertcat(v, 0)
+        results = []
+        p_off = 0
+        for lay in self.arrays:
+            k = lay.kernel
+            fn = getattr(k, which).map(lay.count, "serial")
+            xm = np.where(lay.xmap < 0, self.nx, lay.xmap)
+            vm = np.where(lay.xmap[:, :k.nq] < 0, self.nq, lay.xmap[:, :k.nq])
+
+            def gather(vec, idx, rows):
+                if rows == 0:
+                    return ca.SX(0, lay.count) if isinstance(vec, ca.SX) else ca.MX(0, lay.count)
+                return ca.reshape(vec[idx.T.ravel(order="F").tolist()], rows, lay.count)
+
+            q_loc = gather(x_ext, xm[:, :k.nq], k.nq)
+            v_loc = gather(v_ext, vm, k.nq)
+            z_loc = gather(x_ext, xm[:, k.nq:k.nq + k.nz], k.nz)
+            w_loc = gather(x_ext, xm[:, k.nq + k.nz:], k.nw)
+            nm = len(k.mode_names)
+            m_loc = ca.reshape(m[lay.mode_off:lay.mode_off + nm * lay.count], nm, lay.count) if nm \
+                else ca.DM(0, lay.count)
+            u_loc = u[lay.umap.tolist()] if len(lay.umap) else ca.DM(0, 1)
+            npar = lay.params.shape[1]
+            p_loc = ca.reshape(p[p_off:p_off + npar * lay.count], npar, lay.count) if npar else ca.DM(0, lay.count)
+            p_off += npar * lay.count
+            results.append((lay, fn(q_loc, v_loc, z_loc, w_loc, m_loc, u_loc, p_loc, t, c)))
+        return results
+
+    @cached_property
+    def _symbols(self):
+        x = ca.SX.sym("x", self.nx)
+        v = ca.SX.sym("v", self.nq)
+        u = ca.SX.sym("u", self.nu)
+        m = ca.SX.sym("m", self.nmode)
+        p = ca.SX.sym("p", len(self.param_vector()))
+        t = ca.SX.sym("t")
+        c = ca.SX.sym("c", 4)
+        return x, v, u, m, p, t, c
+
+    @cached_property
+    def residual_function(self) -> ca.Function:
+        """r(x, v, u, m, p, t): the summed element residuals (no inertia), as in the generated C."""
+        x, v, u, m, p, t, c = self._symbols
+        r = ca.SX.zeros(self.nx)
+        for lay, (r_loc, _) in self._mapped("eval", x, v, u, m, p, t, ca.DM.ones(4)):
+            r += self._scatter_matrix(lay) @ ca.vec(r_loc)
+        return ca.Function(f"{self.name}_residual", [x, v, u, m, p, t], [r], ["x", "v", "u", "m", "p", "t"], ["r"])
+
+    @cached_property
+    def output_function(self) -> ca.Function:
+        x, v, u, m, p, t, c = self._symbols
+        parts = [ca.vec(y) for _, y in self._mapped("output", x, v, u, m, p, t, c)]
+        y = ca.vertcat(*parts) if parts else ca.SX(0, 1)
+        return ca.Function(f"{self.name}_outputs", [x, v, u, m, p, t], [y], ["x", "v", "u", "m", "p", "t"], ["y"])
+
+    def _scatter_matrix(self, lay: ArrayLayout) -> ca.DM:
+        nloc = lay.kernel.nx
+        rows = lay.xmap.ravel()              # element-major == column-major vec of (nloc x count)
+        cols = np.arange(nloc * lay.count)
+        keep = rows >= 0
+        return ca.DM(ca.Sparsity.triplet(self.nx, nloc * lay.count, rows[keep].tolist(), cols[keep].tolist()),
+                     1.0)
+
+    def mass_matrix(self) -> np.ndarray:
+        """Numeric mass/capacity matrix over [q; z] (dense; for analysis of small and medium models)."""
+        nqz = self.nq + self.nz
+        mass = np.zeros((nqz, nqz))
+        for lay in self.arrays:
+            k = lay.kernel
+            rows, cols = k.mass_pattern()
+            if rows.size == 0:
+                continue
+            fn = k.mass.map(lay.count, "serial")
+            dummy = [ca.DM.zeros(fn.size1_in(i), fn.size2_in(i)) for i in range(fn.n_in())]
+            dummy[6] = ca.DM(lay.params.T) if lay.params.size else ca.DM(0, lay.count)
+            vals = np.asarray(ca.DM(fn(*dummy)).nonzeros()).reshape(lay.count, -1)   # per element, CCS order
+            gr, gc = lay.xmap[:, rows], lay.xmap[:, cols]
+            keep = (gr >= 0) & (gc >= 0)
+            np.add.at(mass, (gr[keep], gc[keep]), vals[keep])
+        return mass
+
+    def evaluate(self, x, v, u=None, m=None, t=0.0, p=None) -> np.ndarray:
+        """Numeric residual r(x, v, ...) from the symbolic functions (the reference for the C code)."""
+        u = self.input_defaults if u is None else u
+        m = self.mode_start if m is None else m
+        p = self.param_vector() if p is None else p
+        return np.asarray(self.residual_function(x, v, u, m, p, t)).ravel()
+
+
+def _port_bindings(system: System, owned_index: dict[str, np.ndarray]) -> dict[tuple[str, str], np.ndarray]:
+    """For every (array, port): count x size global indices of the variables it is bound to."""
+    bindings: dict[tuple[str, str], np.ndarray] = {}
+    for arr in system.arrays.values():
+        for pname, port in arr.kernel.builder.ports.items():
+            bindings[(arr.name, pname)] = np.full((arr.count, port.size), -2, dtype=np.int64)
+    for port_sel, target in system.connections:
+        table = bindings[(port_sel.array.name, port_sel.port)]
+        if target is None:
+            table[port_sel.elements, :] = GROUND
+            continue
+        exposed = target.array.kernel.builder.exposed[target.port]
+        cols = [owned_index[target.array.name][:, _owned_position(target.array, v)] for v in exposed.variables]
+        table[port_sel.elements, :] = np.column_stack(cols)[target.elements]
+    for (aname, pname), table in bindings.items():
+        missing = np.nonzero((table == -2).any(axis=1))[0]
+        if missing.size:
+            raise ModelError(f"port {aname}[{int(missing[0])}].{pname} is not connected "
+                             f"({missing.size} element(s)); connect it or ground it")
+    return bindings
+
+
+def _owned_position(arr, vname: str) -> int:
+    owned = [lv.source[1] for lv in arr.kernel.local if lv.source[0] == "var"]
+    return owned.index(vname)
+
+
+def flatten(system: System, scheme: Scheme | None = None, newton: NewtonOptions | None = None) -> FlatModel:
+    if not system.arrays:
+        raise ModelError(f"system {system.name!r} has no elements")
+    scheme = scheme or newmark()
+    newton = newton or NewtonOptions()
+    arrays = list(system.arrays.values())
+
+    # global numbering of owned variables: all dofs, then all states, then all algebraic
+    owned_index: dict[str, np.ndarray] = {}
+    var_names, var_kinds, nominal, x_start = [], [], [], []
+    counts = {"dof": 0, "state": 0, "algebraic": 0}
+    per_kind_tables: dict[str, dict[str, np.ndarray]] = {k: {} for k in counts}
+    for kind in ("dof", "state", "algebraic"):
+        for arr in arrays:
+            owned = [arr.kernel.builder.variables[lv.source[1]] for lv in arr.kernel.local if lv.source[0] == "var"]
+            mine = [v for v in owned if v.kind == kind]
+            if not mine:
+                continue
+            base = len(var_names)
+            table = base + np.arange(arr.count * len(mine)).reshape(arr.count, len(mine))
+            per_kind_tables[kind][arr.name] = table
+            for e in range(arr.count):
+                for v in mine:
+                    var_names.append(f"{arr.name}[{e}].{v.name}")
+                    var_kinds.append(kind)
+                    nominal.append(v.nominal)
+                    x_start.append(arr.starts[v.name][e])
+            counts[kind] += table.size
+    for arr in arrays:
+        owned = [arr.kernel.builder.variables[lv.source[1]] for lv in arr.kernel.local if lv.source[0] == "var"]
+        cols, seen = [], {k: 0 for k in counts}
+        for v in owned:
+            cols.append(per_kind_tables[v.kind][arr.name][:, seen[v.kind]])
+            seen[v.kind] += 1
+        owned_index[arr.name] = np.column_stack(cols) if cols else np.zeros((arr.count, 0), dtype=np.int64)
+
+    bindings = _port_bindings(system, owned_index)
+
+    # inputs merged by name
+    input_names, input_defaults, input_units = [], [], []
+    for arr in arrays:
+        for iname, (_, default, unit) in arr.kernel.builder.inputs.items():
+            if iname in input_names:
+                j = input_names.index(iname)
+                if input_defaults[j] != default:
+                    raise ModelError(f"input {iname!r}: default {default} in {arr.name} differs from "
+                                     f"{input_defaults[j]} declared elsewhere")
+            else:
+                input_names.append(iname)
+                input_defaults.append(default)
+                input_units.append(unit)
+
+    nx = len(var_names)
+    layouts, kernels = [], []
+    mode_names, mode_start, output_names = [], [], []
+    jac_keys, mass_keys = [], []
+    for arr in arrays:
+        k = arr.kernel
+        if k not in kernels:
+            kernels.append(k)
+        cols = []
+        for lv in k.local:
+            if lv.source[0] == "var":
+                cols.append(owned_index[arr.name][:, _owned_position(arr, lv.source[1])])
+            else:
+                cols.append(bindings[(arr.name, lv.source[1])][:, lv.source[2]])
+        xmap = np.column_stack(cols).astype(np.int64) if cols else np.zeros((arr.count, 0), dtype=np.int64)
+        for j, lv in enumerate(k.local):     # a port must bind variables of its own kind
+            bound = xmap[:, j]
+            ok = bound < 0
+            ok |= np.array([var_kinds[i] == lv.kind for i in np.maximum(bound, 0)]) | ok
+            if not ok.all():
+                raise ModelError(f"{arr.name}.{lv.label} is bound to a variable of another kind")
+        mode_off = len(mode_names)
+        for e in range(arr.count):
+            for mname, (_, start) in k.builder.modes.items():
+                mode_names.append(f"{arr.name}[{e}].{mname}")
+                mode_start.append(start)
+        y_off = len(output_names)
+        for e in range(arr.count):
+            output_names += [f"{arr.name}[{e}].{o}" for o in k.output_names]
+        jr, jc = k.jac_pattern()
+        gr, gc = xmap[:, jr], xmap[:, jc]
+        jk = np.where((gr >= 0) & (gc >= 0), gr * nx + gc, -1)
+        mr, mc = k.mass_pattern()
+        mgr, mgc = xmap[:, mr], xmap[:, mc]
+        mk = np.where((mgr >= 0) & (mgc >= 0), mgr * nx + mgc, -1)
+        jac_keys.append(jk)
+        mass_keys.append(mk)
+        layouts.append(ArrayLayout(arr.name, kernels.index(k), k, arr.count, xmap,
+                                   np.array([input_names.index(n) for n in k.input_names], dtype=np.int64),
+                                   mode_off, y_off, arr.param_matrix(), None, None))
+
+    # algebraic variables need an equation
+    touched = np.zeros(nx, dtype=bool)
+    for jk in jac_keys:
+        touched[(jk[jk >= 0] // nx)] = True
+    for i in np.nonzero(~touched)[0]:
+        if var_kinds[i] == "algebraic":
+            raise ModelError(f"algebraic variable {var_names[i]} has no equation")
+
+    # global patterns: Jacobian = elements + mass + diagonal; mass separately
+    all_mass = np.concatenate([mk.ravel() for mk in mass_keys])
+    all_mass = np.unique(all_mass[all_mass >= 0])
+    all_jac = np.concatenate([jk.ravel() for jk in jac_keys] + [all_mass, np.arange(nx) * (nx + 1)])
+    all_jac = np.unique(all_jac[all_jac >= 0])
+    jac_rowptr = np.concatenate([[0], np.cumsum(np.bincount(all_jac // nx, minlength=nx))])
+    mass_rowptr = np.concatenate([[0], np.cumsum(np.bincount(all_mass // nx, minlength=nx))])
+    for lay, jk, mk in zip(layouts, jac_keys, mass_keys):
+        lay.jac_pos = np.where(jk >= 0, np.searchsorted(all_jac, jk), -1)
+        lay.mass_pos = np.where(mk >= 0, np.searchsorted(all_mass, mk), -1)
+
+    gout_names, gptr, gidx = [], [0], []
+    for go in system.global_outputs.values():
+        gout_names.append(go.name)
+        for aname, oname, elems in go.terms:
+            lay = next(lay for lay in layouts if lay.name == aname)
+            ny = len(lay.kernel.output_names)
+            gidx += list(lay.y_off + elems * ny + lay.kernel.output_names.index(oname))
+        gptr.append(len(gidx))
+
+    i32 = lambda a: np.ascontiguousarray(a, dtype=np.int32)  # noqa: E731
+    for lay in layouts:
+        lay.xmap, lay.umap = i32(lay.xmap), i32(lay.umap)
+        lay.jac_pos, lay.mass_pos = i32(lay.jac_pos), i32(lay.mass_pos)
+        lay.params = np.ascontiguousarray(lay.params, dtype=float)
+    return FlatModel(
+        name=system.name, scheme=scheme, newton=newton, kernels=kernels, arrays=layouts,
+        nq=counts["dof"], nz=counts["state"], nw=counts["algebraic"],
+        var_names=var_names, var_kinds=var_kinds, nominal=np.asarray(nominal, float), x_start=np.asarray(x_start, float),
+        input_names=input_names, input_defaults=np.asarray(input_defaults, float), input_units=input_units,
+        mode_names=mode_names, mode_start=np.asarray(mode_start, float), output_names=output_names,
+        global_output_names=gout_names, gout_ptr=i32(gptr), gout_idx=i32(gidx),
+        jac_rowptr=i32(jac_rowptr), jac_colind=i32(all_jac % nx),
+        mass_rowptr=i32(mass_rowptr), mass_colind=i32(all_mass % nx),
+        mass_to_jac=i32(np.searchsorted(all_jac, all_mass)), system=system,
+    )

@@ -1,0 +1,174 @@
+"""Turn one component's declarations into its element kernel: a few small CasADi functions.
+
+Every kernel function takes the same nine arguments, the element's local view of the system:
+
+    q, v   local dof positions and velocities  (owned dofs first, then dof-port entries)
+    z      local first-order states            (owned, then state-port entries)
+    w      local algebraic variables           (owned, then algebraic-port entries)
+    m      the element's modes, u its inputs, p its parameters, t time
+    c      Jacobian coefficients (cq, cv, cz, cw) chosen by the time integrator
+
+and the functions are
+
+    eval:   r = local residual contribution (size nq + nz + nw),
+            J = cq dr/dq + cv dr/dv | cz dr/dz | cw dr/dw   (sparse, structural pattern)
+    mass:   local mass / capacity matrix over [q; z]         (depends on p only)
+    output: per-element outputs
+    update: new modes after an accepted step
+
+The generated C calls them once per element and scatters through fixed index maps, so the
+code size does not depend on the number of elements.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ModelError
+from .component import Component, ElementBuilder
+
+ARG_NAMES = ("q", "v", "z", "w", "m", "u", "p", "t", "c")
+
+
+@dataclass(frozen=True)
+class LocalVar:
+    kind: str
+    source: tuple       # ("var", name) or ("port", name, index)
+
+    @property
+    def label(self) -> str:
+        if self.source[0] == "var":
+            return self.source[1]
+        return f"{self.source[1]}[{self.source[2]}]"
+
+
+@dataclass
+class Kernel:
+    component: Component
+    builder: ElementBuilder
+    local: list[LocalVar]
+    nq: int
+    nz: int
+    nw: int
+    param_names: list[str]
+    input_names: list[str]
+    mode_names: list[str]
+    output_names: list[str]
+    eval: ca.Function
+    mass: ca.Function
+    output: ca.Function
+    update: ca.Function
+
+    @property
+    def nx(self) -> int:
+        return self.nq + self.nz + self.nw
+
+    @property
+    def name(self) -> str:
+        return self.component.name
+
+    def jac_pattern(self) -> tuple[np.ndarray, np.ndarray]:
+        """(row, col) of the local Jacobian's nonzeros in CasADi's storage order (column-major)."""
+        sp = self.eval.sparsity_out(1)
+        return np.asarray(sp.row(), dtype=np.int64), np.asarray(sp.get_col(), dtype=np.int64)
+
+    def mass_pattern(self) -> tuple[np.ndarray, np.ndarray]:
+        sp = self.mass.sparsity_out(0)
+        return np.asarray(sp.row(), dtype=np.int64), np.asarray(sp.get_col(), dtype=np.int64)
+
+    def functions(self) -> list[ca.Function]:
+        return [self.eval, self.mass, self.output, self.update]
+
+
+def _local_layout(b: ElementBuilder) -> list[LocalVar]:
+    local = []
+    for kind in ("dof", "state", "algebraic"):
+        local += [LocalVar(kind, ("var", v.name)) for v in b.variables.values() if v.kind == kind]
+        for port in b.ports.values():
+            if port.kind == kind:
+                local += [LocalVar(kind, ("port", port.name, i)) for i in range(port.size)]
+    return local
+
+
+def _symbol(b: ElementBuilder, lv: LocalVar, velocity: bool = False) -> ca.SX:
+    if lv.source[0] == "var":
+        var = b.variables[lv.source[1]]
+        return var.vel if velocity else var.sym
+    port = b.ports[lv.source[1]]
+    return (port.vels if velocity else port.syms)[lv.source[2]]
+
+
+def compile_kernel(component: Component, prefix: str) -> Kernel:
+    """Build the kernel functions of ``component``; ``prefix`` names them in generated C."""
+    b = component.build()
+    local = _local_layout(b)
+    index = {lv.source: i for i, lv in enumerate(local)}
+    kinds = [lv.kind for lv in local]
+    nq, nz, nw = kinds.count("dof"), kinds.count("state"), kinds.count("algebraic")
+    nx = nq + nz + nw
+
+    q = ca.vertcat(*[_symbol(b, lv) for lv in local[:nq]]) if nq else ca.SX(0, 1)
+    v = ca.vertcat(*[_symbol(b, lv, True) for lv in local[:nq]]) if nq else ca.SX(0, 1)
+    z = ca.vertcat(*[_symbol(b, lv) for lv in local[nq:nq + nz]]) if nz else ca.SX(0, 1)
+    w = ca.vertcat(*[_symbol(b, lv) for lv in local[nq + nz:]]) if nw else ca.SX(0, 1)
+    m = ca.vertcat(*[s for s, _ in b.modes.values()]) if b.modes else ca.SX(0, 1)
+    u = ca.vertcat(*[s for s, _, _ in b.inputs.values()]) if b.inputs else ca.SX(0, 1)
+    p = ca.vertcat(*[par.sym for par in b.parameters.values()]) if b.parameters else ca.SX(0, 1)
+    t = b.time
+    c = ca.SX.sym("c", 4)
+    args = [q, v, z, w, m, u, p, t, c]
+
+    def key_of(target) -> tuple:
+        return ("var", target[1]) if target[0] == "var" else ("port", target[1], target[2])
+
+    r = [ca.SX(0)] * nx
+    for target, expr in b.contributions:
+        r[index[key_of(target)]] = r[index[key_of(target)]] + expr
+    r = ca.vertcat(*r) if nx else ca.SX(0, 1)
+
+    # the exact local Jacobian of the integrator's residual, combined with its coefficients
+    jac = ca.SX(nx, nx)
+    if nq:
+        jac[:, :nq] = c[0] * ca.jacobian(r, q) + c[1] * ca.jacobian(r, v)
+    if nz:
+        jac[:, nq:nq + nz] = c[2] * ca.jacobian(r, z)
+    if nw:
+        jac[:, nq + nz:] = c[3] * ca.jacobian(r, w)
+
+    nqz = nq + nz
+    mass = ca.SX(nqz, nqz)
+    for targets, matrix in b.mass_terms:
+        ids = [index[key_of(tg)] for tg in targets]
+        for a, ia in enumerate(ids):
+            for bb, ib in enumerate(ids):
+                entry = matrix if matrix.shape == (1, 1) else matrix[a, bb]
+                if not entry.is_zero():
+                    mass[ia, ib] = mass[ia, ib] + entry
+    if nqz and ca.depends_on(mass, ca.vertcat(q, v, z, w, m, u, t)):
+        raise ModelError(f"{component.name}: a mass or capacity may depend on parameters only")
+
+    outputs = ca.vertcat(*b.outputs.values()) if b.outputs else ca.SX(0, 1)
+    updates = []
+    for name, (sym, _) in b.modes.items():
+        updates.append(b.mode_updates.get(name, sym))
+    updates = ca.vertcat(*updates) if updates else ca.SX(0, 1)
+
+    def function(name, outs, out_names):
+        try:
+            return ca.Function(f"{prefix}_{name}", args, outs, list(ARG_NAMES), out_names)
+        except RuntimeError as exc:
+            free = str(exc).split("free variables:")[-1].strip() if "free" in str(exc) else str(exc)
+            raise ModelError(f"{component.name}: its equations use symbols it did not declare ({free[:200]}); "
+                             "declare them with parameter(), input(), dof(), port()...") from None
+
+    return Kernel(
+        component=component, builder=b, local=local, nq=nq, nz=nz, nw=nw,
+        param_names=list(b.parameters), input_names=list(b.inputs), mode_names=list(b.modes),
+        output_names=list(b.outputs),
+        eval=function("eval", [r, jac], ["r", "J"]),
+        mass=function("mass", [mass], ["M"]),
+        output=function("output", [outputs], ["y"]),
+        update=function("update", [updates], ["m_next"]),
+    )

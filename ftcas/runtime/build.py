@@ -1,0 +1,95 @@
+"""Compile C sources into a shared library with the system compiler, cached by content hash.
+
+The cache key covers every source byte, the compiler command and the flags, so an unchanged
+model is never rebuilt and a changed one never reuses a stale library.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+DEFAULT_FLAGS = ("-O2", "-fPIC", "-shared", "-std=c99", "-Wall", "-Wno-unused-variable",
+                 "-Wno-unused-parameter", "-Wno-unused-but-set-variable", "-fno-fast-math")
+
+
+class BuildError(RuntimeError):
+    """The C compiler rejected generated or shipped code."""
+
+
+@dataclass(frozen=True)
+class BuildResult:
+    library: Path
+    cached: bool
+    seconds: float
+
+
+def cache_dir() -> Path:
+    """Where compiled libraries live: $FTCAS_CACHE, else ~/.cache/ftcas."""
+    root = os.environ.get("FTCAS_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "ftcas")
+    path = Path(root)
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def optimisation_flag() -> str:
+    """-O level; tests set FTCAS_OPT=-O1 to keep compile time down."""
+    return os.environ.get("FTCAS_OPT", "-O2")
+
+
+def compiler() -> str:
+    cc = os.environ.get("CC", "cc")
+    if shutil.which(cc) is None:
+        raise BuildError(f"C compiler {cc!r} not found; install gcc or set CC to a C99 compiler")
+    return cc
+
+
+def build_shared(sources: dict[str, str], name: str, include_dirs: tuple[Path, ...] = (),
+                 extra_flags: tuple[str, ...] = ()) -> BuildResult:
+    """Compile ``sources`` (file name -> C text) into ``<cache>/<name>-<hash>.so``.
+
+    Returns the library path and whether it came from the cache. Header files among
+    ``sources`` are written next to the C files but not compiled on their own.
+    """
+    import time
+
+    cc = compiler()
+    flags = [f for f in DEFAULT_FLAGS if not f.startswith("-O")] + [optimisation_flag(), *extra_flags]
+    digest = hashlib.sha256()
+    for fname in sorted(sources):
+        digest.update(fname.encode())
+        digest.update(b"\0")
+        digest.update(sources[fname].encode())
+        digest.update(b"\0")
+    for inc in include_dirs:
+        for header in sorted(Path(inc).glob("*.h")):
+            digest.update(header.name.encode())
+            digest.update(header.read_bytes())
+    digest.update(" ".join([cc, *flags]).encode())
+    key = digest.hexdigest()[:20]
+    lib = cache_dir() / f"{name}-{key}.so"
+    if lib.exists():
+        return BuildResult(lib, True, 0.0)
+
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="ftcas-build-") as tmp:
+        tmpdir = Path(tmp)
+        c_files = []
+        for fname, text in sources.items():
+            (tmpdir / fname).write_text(text)
+            if fname.endswith(".c"):
+                c_files.append(str(tmpdir / fname))
+        out = tmpdir / lib.name
+        cmd = [cc, *flags, *[f"-I{d}" for d in include_dirs], f"-I{tmpdir}", "-o", str(out), *c_files, "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise BuildError(f"C compilation of {name} failed ({' '.join(cmd[:3])} ...):\n{proc.stderr[-4000:]}")
+        # atomic publish: concurrent test workers may build the same key
+        partial = lib.with_suffix(f".{os.getpid()}.tmp")
+        shutil.copy2(out, partial)
+        os.replace(partial, lib)
+    return BuildResult(lib, False, time.perf_counter() - start)

@@ -1,0 +1,329 @@
+"""Load a model's compiled library and drive it through ctypes.
+
+The Python side only sets up the constant model data (index maps, patterns, parameters) once and
+then calls the compiled step; ``simulate`` runs N steps in one C call.
+"""
+from __future__ import annotations
+
+import ctypes as C
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SimulationError
+from ..modeling.flat import FlatModel
+from .build import build_shared
+
+ABI_VERSION = 1
+STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
+          5: "bad argument", 6: "out of memory"}
+
+_i = C.POINTER(C.c_int)
+_d = C.POINTER(C.c_double)
+_fn = C.c_void_p
+
+
+class LUPatternStruct(C.Structure):
+    _fields_ = [("n", C.c_int), ("nnz_a", C.c_int), ("nnz_lu", C.c_int), ("rowptr", _i), ("colind", _i),
+                ("diag", _i), ("perm", _i), ("a2lu", _i)]
+
+
+class KernelStruct(C.Structure):
+    _fields_ = [("name", C.c_char_p)] + [(n, _fn) for n in
+                                          ("eval", "mass", "output", "update",
+                                           "eval_work", "mass_work", "output_work", "update_work")]
+
+
+class ArrayStruct(C.Structure):
+    _fields_ = [("name", C.c_char_p), ("kernel", C.c_int), ("count", C.c_int), ("nq", C.c_int), ("nz", C.c_int),
+                ("nw", C.c_int), ("nmode", C.c_int), ("nu", C.c_int), ("np", C.c_int), ("ny", C.c_int),
+                ("nnz_jac", C.c_int), ("nnz_mass", C.c_int), ("xmap", _i), ("umap", _i), ("mode_off", C.c_int),
+                ("y_off", C.c_int), ("params", _d), ("jac_pos", _i), ("mass_pos", _i)]
+
+
+class ModelStruct(C.Structure):
+    _fields_ = [("abi_version", C.c_int), ("nq", C.c_int), ("nz", C.c_int), ("nw", C.c_int), ("nx", C.c_int),
+                ("nu", C.c_int), ("nmode", C.c_int), ("ny", C.c_int), ("narrays", C.c_int), ("nkernels", C.c_int),
+                ("arrays", C.POINTER(ArrayStruct)), ("kernels", C.POINTER(KernelStruct)),
+                ("jac_nnz", C.c_int), ("jac_rowptr", _i), ("jac_colind", _i),
+                ("mass_nnz", C.c_int), ("mass_rowptr", _i), ("mass_colind", _i), ("mass_to_jac", _i),
+                ("lu", LUPatternStruct),
+                ("alpha_m", C.c_double), ("alpha_f", C.c_double), ("beta", C.c_double), ("gamma", C.c_double),
+                ("newton_tol", C.c_double), ("newton_rtol", C.c_double), ("pivot_tol", C.c_double),
+                ("newton_max_iter", C.c_int), ("max_halvings", C.c_int),
+                ("nominal", _d), ("var_names", C.POINTER(C.c_char_p)), ("input_names", C.POINTER(C.c_char_p)),
+                ("ngout", C.c_int), ("gout_ptr", _i), ("gout_idx", _i)]
+
+
+class StatsStruct(C.Structure):
+    _fields_ = [("steps", C.c_longlong), ("newton_iterations", C.c_longlong), ("halvings", C.c_longlong),
+                ("mode_changes", C.c_longlong), ("failed_steps", C.c_longlong),
+                ("last_newton_iterations", C.c_int), ("min_step", C.c_double)]
+
+
+def _ip(a: np.ndarray):
+    return a.ctypes.data_as(_i)
+
+
+def _dp(a: np.ndarray | None):
+    return None if a is None else a.ctypes.data_as(_d)
+
+
+@lru_cache(maxsize=None)
+def _load(path: str) -> C.CDLL:
+    lib = C.CDLL(path)
+    lib.ftcas_generated_kernels.restype = C.POINTER(KernelStruct)
+    lib.ftcas_generated_kernels.argtypes = [_i]
+    lib.ftcas_new.restype = C.c_void_p
+    lib.ftcas_new.argtypes = [C.POINTER(ModelStruct), C.c_char_p, C.c_int]
+    lib.ftcas_free.argtypes = [C.c_void_p]
+    lib.ftcas_set_state.argtypes = [C.c_void_p, C.c_double, _d, _d, _d, _d]
+    lib.ftcas_get_state.argtypes = [C.c_void_p, _d, _d, _d, _d, _d, _d]
+    lib.ftcas_initialize.argtypes = [C.c_void_p]
+    lib.ftcas_static.argtypes = [C.c_void_p, C.c_int]
+    lib.ftcas_step.argtypes = [C.c_void_p, C.c_double, _d]
+    lib.ftcas_simulate.argtypes = [C.c_void_p, C.c_int, C.c_double, _d, _d, _d, _d]
+    lib.ftcas_outputs.argtypes = [C.c_void_p, _d, _d]
+    lib.ftcas_eval.argtypes = [C.c_void_p, _d, _d, _d, _d, C.c_double, _d, _d, _d]
+    lib.ftcas_mass_values.argtypes = [C.c_void_p, _d]
+    lib.ftcas_message.restype = C.c_char_p
+    lib.ftcas_message.argtypes = [C.c_void_p]
+    lib.ftcas_get_stats.argtypes = [C.c_void_p, C.POINTER(StatsStruct)]
+    return lib
+
+
+@dataclass
+class CompiledModel:
+    """A flat model with its compiled library and the C-side constant model data."""
+    flat: FlatModel
+    library: Path
+    cached: bool
+    compile_seconds: float
+
+    def __post_init__(self):
+        self.lib = _load(str(self.library))
+        self._struct = self._make_struct()
+
+    def _make_struct(self) -> ModelStruct:
+        f = self.flat
+        keep = []   # everything the C struct points into must outlive it
+
+        def hold(a):
+            keep.append(a)
+            return a
+
+        n_k = C.c_int(0)
+        kernels = self.lib.ftcas_generated_kernels(C.byref(n_k))
+        if n_k.value != len(f.kernels):
+            raise SimulationError(f"compiled library has {n_k.value} kernels, model expects {len(f.kernels)}")
+        arrays = (ArrayStruct * max(len(f.arrays), 1))()
+        for i, lay in enumerate(f.arrays):
+            k = lay.kernel
+            a = arrays[i]
+            a.name = hold(lay.name.encode())
+            a.kernel = lay.kernel_index
+            a.count = lay.count
+            a.nq, a.nz, a.nw = k.nq, k.nz, k.nw
+            a.nmode, a.nu, a.np, a.ny = len(k.mode_names), len(k.input_names), len(k.param_names), len(k.output_names)
+            a.nnz_jac, a.nnz_mass = lay.jac_pos.shape[1], lay.mass_pos.shape[1]
+            a.xmap, a.umap = _ip(hold(lay.xmap)), _ip(hold(lay.umap))
+            a.mode_off, a.y_off = lay.mode_off, lay.y_off
+            a.params = _dp(hold(lay.params))
+            a.jac_pos, a.mass_pos = _ip(hold(lay.jac_pos)), _ip(hold(lay.mass_pos))
+        m = ModelStruct()
+        m.abi_version = ABI_VERSION
+        m.nq, m.nz, m.nw, m.nx = f.nq, f.nz, f.nw, f.nx
+        m.nu, m.nmode, m.ny = f.nu, f.nmode, f.ny
+        m.narrays, m.nkernels = len(f.arrays), len(f.kernels)
+        m.arrays, m.kernels = arrays, kernels
+        m.jac_nnz = f.jac_nnz
+        m.jac_rowptr, m.jac_colind = _ip(f.jac_rowptr), _ip(f.jac_colind)
+        m.mass_nnz = int(f.mass_rowptr[-1])
+        m.mass_rowptr, m.mass_colind, m.mass_to_jac = _ip(f.mass_rowptr), _ip(f.mass_colind), _ip(f.mass_to_jac)
+        lu = f.lu
+        m.lu = LUPatternStruct(lu.n, lu.nnz_a, lu.nnz_lu, _ip(lu.rowptr), _ip(lu.colind), _ip(lu.diag),
+                               _ip(lu.perm), _ip(lu.a2lu))
+        s, nt = f.scheme, f.newton
+        m.alpha_m, m.alpha_f, m.beta, m.gamma = s.alpha_m, s.alpha_f, s.beta, s.gamma
+        m.newton_tol, m.newton_rtol, m.pivot_tol = nt.tol, nt.rtol, nt.pivot_tol
+        m.newton_max_iter, m.max_halvings = nt.max_iter, nt.max_halvings
+        m.nominal = _dp(hold(np.ascontiguousarray(f.nominal, dtype=float)))
+        names = hold([n.encode() for n in f.var_names])
+        m.var_names = hold((C.c_char_p * max(len(names), 1))(*names))
+        inames = hold([n.encode() for n in f.input_names])
+        m.input_names = hold((C.c_char_p * max(len(inames), 1))(*inames))
+        m.ngout = len(f.global_output_names)
+        m.gout_ptr, m.gout_idx = _ip(f.gout_ptr), _ip(hold(np.ascontiguousarray(f.gout_idx, dtype=np.int32)))
+        hold(arrays)
+        self._keep = keep
+        return m
+
+    def instance(self) -> "Instance":
+        return Instance(self)
+
+
+def compile_model(flat: FlatModel) -> CompiledModel:
+    """Generate, compile (or take from the cache) and load the C of ``flat``."""
+    from ftcas.generators.c_kernels import library_sources
+    result = build_shared(library_sources(flat), f"ftcas_{flat.name}")
+    return CompiledModel(flat, result.library, result.cached, result.seconds)
+
+
+class Instance:
+    """One running copy of a compiled model: its own state, work memory and statistics."""
+
+    def __init__(self, model: CompiledModel):
+        self.model = model
+        self.flat = model.flat
+        self.lib = model.lib
+        err = C.create_string_buffer(512)
+        self._ptr = self.lib.ftcas_new(C.byref(model._struct), err, 512)
+        if not self._ptr:
+            raise SimulationError(f"{self.flat.name}: cannot create instance: {err.value.decode()}")
+        f = self.flat
+        self.reset()
+        self._y = np.zeros(f.ny)
+        self._g = np.zeros(len(f.global_output_names))
+
+    def __del__(self):
+        ptr = getattr(self, "_ptr", None)
+        if ptr:
+            self.lib.ftcas_free(ptr)
+            self._ptr = None
+
+    # -- errors ---------------------------------------------------------------------------
+    def _check(self, status: int, what: str) -> None:
+        if status:
+            msg = self.lib.ftcas_message(self._ptr).decode()
+            raise SimulationError(f"{self.flat.name}: {what} failed ({STATUS.get(status, status)}): {msg}",
+                                  status=status, time=self.time)
+
+    # -- state ----------------------------------------------------------------------------
+    def reset(self, t: float = 0.0, x=None, v=None, modes=None, u=None) -> None:
+        f = self.flat
+        x = np.ascontiguousarray(f.x_start if x is None else x, dtype=float)
+        v = np.ascontiguousarray(np.zeros(f.nq) if v is None else v, dtype=float)
+        modes = np.ascontiguousarray(f.mode_start if modes is None else modes, dtype=float)
+        u = np.ascontiguousarray(f.input_defaults if u is None else u, dtype=float)
+        for name, arr, n in (("x", x, f.nx), ("v", v, f.nq), ("modes", modes, f.nmode), ("u", u, f.nu)):
+            if arr.shape != (n,):
+                raise SimulationError(f"{f.name}: {name} must have {n} entries, got shape {arr.shape}")
+        self._check(self.lib.ftcas_set_state(self._ptr, t, _dp(x), _dp(v), _dp(modes), _dp(u)), "set state")
+
+    def set_inputs(self, **values) -> None:
+        u = self.inputs.copy()
+        for name, value in values.items():
+            u[self.input_index(name)] = value
+        self._check(self.lib.ftcas_set_state(self._ptr, self.time, None, None, None, _dp(u)), "set inputs")
+
+    def input_index(self, name: str) -> int:
+        try:
+            return self.flat.input_names.index(name)
+        except ValueError:
+            raise SimulationError(f"{self.flat.name} has no input {name!r}; inputs: {self.flat.input_names}") from None
+
+    def _state(self):
+        f = self.flat
+        t = C.c_double()
+        x, v, acc, modes, u = np.zeros(f.nx), np.zeros(f.nq), np.zeros(f.nq + f.nz), np.zeros(f.nmode), np.zeros(f.nu)
+        self.lib.ftcas_get_state(self._ptr, C.byref(t), _dp(x), _dp(v), _dp(acc), _dp(modes), _dp(u))
+        return t.value, x, v, acc, modes, u
+
+    @property
+    def time(self) -> float:
+        t = C.c_double()
+        self.lib.ftcas_get_state(self._ptr, C.byref(t), None, None, None, None, None)
+        return t.value
+
+    @property
+    def x(self) -> np.ndarray:
+        return self._state()[1]
+
+    @property
+    def v(self) -> np.ndarray:
+        return self._state()[2]
+
+    @property
+    def acc(self) -> np.ndarray:
+        return self._state()[3]
+
+    @property
+    def modes(self) -> np.ndarray:
+        return self._state()[4]
+
+    @property
+    def inputs(self) -> np.ndarray:
+        return self._state()[5]
+
+    # -- running --------------------------------------------------------------------------
+    def initialize(self) -> None:
+        """Consistent accelerations, state rates and algebraic variables at the current state."""
+        self._check(self.lib.ftcas_initialize(self._ptr), "initialization")
+
+    def static_equilibrium(self, max_iter: int = 50) -> None:
+        self._check(self.lib.ftcas_static(self._ptr, max_iter), "static equilibrium")
+
+    def step(self, h: float, u=None) -> None:
+        u = None if u is None else np.ascontiguousarray(u, dtype=float)
+        self._check(self.lib.ftcas_step(self._ptr, h, _dp(u)), "step")
+
+    def simulate(self, nsteps: int, h: float, u=None, record_x: bool = True, record_outputs: bool = True):
+        """Run ``nsteps`` steps in one C call; ``u`` is None, one input vector, or nsteps x nu."""
+        f = self.flat
+        if u is not None:
+            u = np.asarray(u, dtype=float)
+            u = np.ascontiguousarray(np.broadcast_to(u, (nsteps, f.nu)) if u.ndim == 1 else u)
+            if u.shape != (nsteps, f.nu):
+                raise SimulationError(f"{f.name}: inputs must be ({nsteps}, {f.nu}), got {u.shape}")
+        t0 = self.time
+        xs = np.zeros((nsteps, f.nx)) if record_x else None
+        ys = np.zeros((nsteps, f.ny)) if record_outputs else None
+        gs = np.zeros((nsteps, len(f.global_output_names))) if record_outputs else None
+        status = self.lib.ftcas_simulate(self._ptr, nsteps, h, _dp(u), _dp(xs), _dp(ys), _dp(gs))
+        self._check(status, "simulation")
+        return SimulationResult(t=t0 + h * np.arange(1, nsteps + 1), x=xs, y=ys, g=gs, flat=f)
+
+    def outputs(self) -> tuple[np.ndarray, np.ndarray]:
+        self._check(self.lib.ftcas_outputs(self._ptr, _dp(self._y), _dp(self._g)), "outputs")
+        return self._y.copy(), self._g.copy()
+
+    def evaluate(self, x, v, u=None, modes=None, t: float = 0.0, c=(1.0, 1.0, 1.0, 1.0), jacobian: bool = True):
+        """Summed element residual and Jacobian values from the compiled code (for checks)."""
+        f = self.flat
+        x = np.ascontiguousarray(x, dtype=float)
+        v = np.ascontiguousarray(v, dtype=float)
+        u = np.ascontiguousarray(f.input_defaults if u is None else u, dtype=float)
+        modes = np.ascontiguousarray(f.mode_start if modes is None else modes, dtype=float)
+        c = np.ascontiguousarray(c, dtype=float)
+        r = np.zeros(f.nx)
+        jac = np.zeros(f.jac_nnz) if jacobian else None
+        self._check(self.lib.ftcas_eval(self._ptr, _dp(x), _dp(v), _dp(u), _dp(modes), t, _dp(c), _dp(r), _dp(jac)),
+                    "evaluation")
+        return r, jac
+
+    def mass_values(self) -> np.ndarray:
+        vals = np.zeros(int(self.flat.mass_rowptr[-1]))
+        self.lib.ftcas_mass_values(self._ptr, _dp(vals))
+        return vals
+
+    def stats(self) -> dict:
+        s = StatsStruct()
+        self.lib.ftcas_get_stats(self._ptr, C.byref(s))
+        return {name: getattr(s, name) for name, _ in StatsStruct._fields_}
+
+
+@dataclass
+class SimulationResult:
+    t: np.ndarray
+    x: np.ndarray | None
+    y: np.ndarray | None
+    g: np.ndarray | None
+    flat: FlatModel
+
+    def output(self, name: str) -> np.ndarray:
+        """A global output's time series by name."""
+        if name not in self.flat.global_output_names:
+            raise KeyError(f"no global output {name!r}; have {self.flat.global_output_names}")
+        return self.g[:, self.flat.global_output_names.index(name)]

@@ -1,0 +1,52 @@
+"""Generate the C of a flattened model's element kernels and the kernel table the runtime reads.
+
+Only the kernels are generated: element counts, index maps and sparsity patterns are run-time
+data, so the generated source (and the compile time) is the same for a ring of 60 or 360
+segments. The hand-written step driver and sparse LU in ``codegen/`` are compiled alongside.
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from ftcas.codegen import SOURCE_DIR, source
+from ftcas.modeling.flat import FlatModel
+
+RUNTIME_SOURCES = ("ftcas_step.c", "ftcas_lu.c")
+RUNTIME_HEADERS = ("ftcas_runtime.h", "ftcas_lu.h")
+FUNCTIONS = ("eval", "mass", "output", "update")
+
+
+def kernel_source(model: FlatModel) -> str:
+    """C text of every kernel function plus ``ftcas_generated_kernels()``."""
+    cg = ca.CodeGenerator("ftcas_kernels.c", {"casadi_int": "int", "with_header": False, "with_mem": False,
+                                               "verbose": False, "indent": 2})
+    for kernel in model.kernels:
+        for fn in kernel.functions():
+            cg.add(fn)
+    body = cg.dump()
+    table = ['', '#include "ftcas_runtime.h"', '']
+    rows = []
+    for kernel in model.kernels:
+        names = [f.name() for f in kernel.functions()]
+        rows.append("  {\"%s\", %s, %s}" % (
+            kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names)))
+    table.append(f"static const ftcas_kernel ftcas_kernel_table[{max(len(rows), 1)}] = {{")
+    table.append(",\n".join(rows))
+    table.append("};")
+    table.append("")
+    table.append("const ftcas_kernel* ftcas_generated_kernels(int* n) {")
+    table.append(f"  if (n) *n = {len(rows)};")
+    table.append("  return ftcas_kernel_table;")
+    table.append("}")
+    return body + "\n".join(table) + "\n"
+
+
+def library_sources(model: FlatModel) -> dict[str, str]:
+    """All sources of the model's shared library: generated kernels plus the shipped runtime."""
+    sources = {"ftcas_kernels.c": kernel_source(model)}
+    for name in RUNTIME_SOURCES + RUNTIME_HEADERS:
+        sources[name] = source(name).read_text()
+    return sources
+
+
+__all__ = ["kernel_source", "library_sources", "SOURCE_DIR"]
