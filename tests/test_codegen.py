@@ -1,0 +1,121 @@
+"""Generated C against the symbolic model: residuals, exact Jacobians, mass, code size, determinism."""
+import casadi as ca
+import numpy as np
+import pytest
+
+from ftcas.generators.c_kernels import kernel_source
+from ftcas.runtime.native import compile_model
+from helpers import example, oscillator
+from test_convergence import pendulum, series_springs, standard_linear_solid
+
+SYSTEMS = {
+    "chain": lambda: example("spring_chain", n=7, d=3.0, k3=2.0e9),
+    "ring": lambda: example("ring_of_masses", n=12, d=0.2),
+    "maxwell": standard_linear_solid,
+    "algebraic": series_springs,
+    "pendulum": pendulum,
+    "duffing": lambda: oscillator(k3=1e6, d=0.1, name="duffing"),
+}
+BLOCKS = {"q": (1, 0, 0, 0), "v": (0, 1, 0, 0), "z": (0, 0, 1, 0), "w": (0, 0, 0, 1)}
+
+
+def _point(flat, seed=0):
+    rng = np.random.default_rng(seed)
+    x = rng.normal(scale=0.005, size=flat.nx)
+    v = rng.normal(scale=0.3, size=flat.nq)
+    return x, v
+
+
+def _dense(flat, values):
+    out = np.zeros((flat.nx, flat.nx))
+    out[np.repeat(np.arange(flat.nx), np.diff(flat.jac_rowptr)), flat.jac_colind] = values
+    return out
+
+
+@pytest.fixture(scope="module", params=sorted(SYSTEMS))
+def model(request):
+    flat = SYSTEMS[request.param]().flatten()
+    return flat, compile_model(flat).instance()
+
+
+def test_c_residual_matches_casadi(model):
+    flat, inst = model
+    for seed in range(3):
+        x, v = _point(flat, seed)
+        r_c, _ = inst.evaluate(x, v, t=0.3)
+        r_sym = flat.evaluate(x, v, t=0.3)
+        np.testing.assert_allclose(r_c, r_sym, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(r_sym).max()))
+
+
+def test_c_jacobian_matches_symbolic_and_finite_differences(model):
+    flat, inst = model
+    x, v = _point(flat, 7)
+    X, V = ca.SX.sym("x", flat.nx), ca.SX.sym("v", flat.nq)
+    r = flat.residual_function(X, V, flat.input_defaults, flat.mode_start, flat.param_vector(), 0.3)
+    sym = {"q": ca.jacobian(r, X[: flat.nq]) if flat.nq else None, "v": ca.jacobian(r, V) if flat.nq else None,
+           "z": ca.jacobian(r, X[flat.nq:flat.nq + flat.nz]) if flat.nz else None,
+           "w": ca.jacobian(r, X[flat.nq + flat.nz:]) if flat.nw else None}
+    cols = {"q": slice(0, flat.nq), "v": slice(0, flat.nq), "z": slice(flat.nq, flat.nq + flat.nz),
+            "w": slice(flat.nq + flat.nz, flat.nx)}
+    for name, c in BLOCKS.items():
+        if sym[name] is None:
+            continue
+        _, jac = inst.evaluate(x, v, t=0.3, c=c)
+        j_c = _dense(flat, jac)[:, cols[name]]
+        j_sym = np.asarray(ca.Function("j", [X, V], [sym[name]])(x, v))
+        scale = max(1.0, np.abs(j_sym).max())
+        np.testing.assert_allclose(j_c, j_sym, rtol=1e-12, atol=1e-12 * scale)
+        # central differences of the compiled residual itself
+        fd = np.zeros_like(j_c)
+        for k in range(j_c.shape[1]):
+            xp, xm, vp, vm = x.copy(), x.copy(), v.copy(), v.copy()
+            step = 1e-6
+            if name == "v":
+                vp[k] += step
+                vm[k] -= step
+            else:
+                xp[cols[name].start + k] += step
+                xm[cols[name].start + k] -= step
+            fd[:, k] = (inst.evaluate(xp, vp, t=0.3, jacobian=False)[0]
+                        - inst.evaluate(xm, vm, t=0.3, jacobian=False)[0]) / (2 * step)
+        np.testing.assert_allclose(j_c, fd, rtol=1e-5, atol=1e-6 * scale)
+
+
+def test_mass_values_match_symbolic(model):
+    flat, inst = model
+    dense = np.zeros((flat.nx, flat.nx))
+    dense[np.repeat(np.arange(flat.nx), np.diff(flat.mass_rowptr)), flat.mass_colind] = inst.mass_values()
+    nqz = flat.nq + flat.nz
+    np.testing.assert_allclose(dense[:nqz, :nqz], flat.mass_matrix(), rtol=1e-15)
+
+
+def test_generated_code_does_not_grow_with_element_count():
+    small = example("ring_of_masses", n=60).flatten()
+    large = example("ring_of_masses", n=360).flatten()
+    assert kernel_source(small) == kernel_source(large)
+    a, b = compile_model(small), compile_model(large)
+    assert a.library == b.library and b.cached
+    assert large.nx == 360 and small.nx == 60
+
+
+def test_identical_inputs_give_identical_bits():
+    flat = example("ring_of_masses", n=30, d=0.5).flatten()
+    model = compile_model(flat)
+    rng = np.random.default_rng(3)
+    x0 = rng.normal(scale=1e-3, size=flat.nx)
+    runs = []
+    for _ in range(2):
+        inst = model.instance()
+        inst.reset(x=x0)
+        inst.initialize()
+        runs.append(inst.simulate(300, 1e-4))
+    assert np.array_equal(runs[0].x, runs[1].x) and np.array_equal(runs[0].g, runs[1].g)
+    # interleaved instances do not disturb each other
+    i1, i2 = model.instance(), model.instance()
+    for inst in (i1, i2):
+        inst.reset(x=x0)
+        inst.initialize()
+    for _ in range(300):
+        i1.step(1e-4)
+        i2.step(1e-4)
+    assert np.array_equal(i1.x, runs[0].x[-1]) and np.array_equal(i2.x, runs[0].x[-1])
