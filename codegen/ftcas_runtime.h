@@ -31,7 +31,7 @@ typedef int (*ftcas_fn)(const double** arg, double** res, int* iw, double* w, in
 typedef int (*ftcas_work_fn)(int* sz_arg, int* sz_res, int* sz_iw, int* sz_w);
 
 /* the four functions of one element kernel; every one takes the arguments
- * (q, v, z, w, modes, u, p, t, c): see ftcas/modeling/kernel.py */
+ * (q, v, a, z, w, modes, u, p, t, c): see ftcas/modeling/kernel.py */
 typedef struct {
   const char* name;
   ftcas_fn eval;       /* -> (r local residual, J local Jacobian nonzeros) */
@@ -111,9 +111,10 @@ int ftcas_simulate(ftcas_instance* s, int nsteps, double h, const double* u_traj
 /* per-element outputs (ny) and global outputs (ngout) at the current state; either may be NULL */
 int ftcas_outputs(ftcas_instance* s, double* y, double* g);
 /* summed element residual r (nx) and Jacobian values (jac_nnz, may be NULL) at a given point, with
- * Jacobian coefficients c = (cq, cv, cz, cw); no inertia terms */
-int ftcas_eval(ftcas_instance* s, const double* x, const double* v, const double* u, const double* modes, double t,
-               const double* c, double* r, double* jac);
+ * Jacobian coefficients c = (cq, cv, ca, cz, cw); without the constant mass terms. v, acc (nq+nz), u,
+ * modes may be NULL: the instance's current values */
+int ftcas_eval(ftcas_instance* s, const double* x, const double* v, const double* acc, const double* u,
+               const double* modes, double t, const double* c, double* r, double* jac);
 /* mass/capacity values (mass_nnz) */
 void ftcas_mass_values(const ftcas_instance* s, double* mass);
 const char* ftcas_message(const ftcas_instance* s);

@@ -22,7 +22,7 @@ struct ftcas_instance {
   int* lu_iwork;
   double* lu_work;
   /* element-local buffers, sized for the largest array */
-  double *xloc, *vloc, *uloc, *rloc, *jloc, *yloc, *mloc;
+  double *xloc, *vloc, *aloc, *uloc, *rloc, *jloc, *yloc, *mloc;
   const double** arg;
   double** res;
   int* iw;
@@ -60,7 +60,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->x); free(s->v); free(s->acc); free(s->x_old); free(s->v_old); free(s->acc_old);
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_work);
-  free(s->xloc); free(s->vloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
+  free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
   free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s);
 }
@@ -74,11 +74,15 @@ static double* dalloc(size_t n, int* ok) {
 /* element-local evaluation: gather, call kernel function `which`, return its status */
 enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE };
 
-static void gather(ftcas_instance* s, const ftcas_array* a, int e, const double* x, const double* v) {
+static void gather(ftcas_instance* s, const ftcas_array* a, int e, const double* x, const double* v,
+                   const double* acc) {
   const int nx = a->nq + a->nz + a->nw;
   const int* xm = a->xmap + (size_t)e * nx;
   for (int j = 0; j < nx; ++j) s->xloc[j] = xm[j] >= 0 ? x[xm[j]] : 0.0;
-  for (int j = 0; j < a->nq; ++j) s->vloc[j] = xm[j] >= 0 ? v[xm[j]] : 0.0;
+  for (int j = 0; j < a->nq; ++j) {
+    s->vloc[j] = xm[j] >= 0 ? v[xm[j]] : 0.0;
+    s->aloc[j] = xm[j] >= 0 ? acc[xm[j]] : 0.0;
+  }
 }
 
 static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const double* modes, double t,
@@ -87,13 +91,14 @@ static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const
   ftcas_fn f = which == K_EVAL ? k->eval : which == K_MASS ? k->mass : which == K_OUTPUT ? k->output : k->update;
   s->arg[0] = s->xloc;
   s->arg[1] = s->vloc;
-  s->arg[2] = s->xloc + a->nq;
-  s->arg[3] = s->xloc + a->nq + a->nz;
-  s->arg[4] = modes ? modes + a->mode_off + (size_t)e * a->nmode : NULL;
-  s->arg[5] = s->uloc;
-  s->arg[6] = a->params + (size_t)e * a->np;
-  s->arg[7] = &t;
-  s->arg[8] = c;
+  s->arg[2] = s->aloc;
+  s->arg[3] = s->xloc + a->nq;
+  s->arg[4] = s->xloc + a->nq + a->nz;
+  s->arg[5] = modes ? modes + a->mode_off + (size_t)e * a->nmode : NULL;
+  s->arg[6] = s->uloc;
+  s->arg[7] = a->params + (size_t)e * a->np;
+  s->arg[8] = &t;
+  s->arg[9] = c;
   s->res[0] = out0;
   s->res[1] = out1;
   return f(s->arg, s->res, s->iw, s->w, 0);
@@ -103,9 +108,9 @@ static void gather_inputs(ftcas_instance* s, const ftcas_array* a, const double*
   for (int j = 0; j < a->nu; ++j) s->uloc[j] = u[a->umap[j]];
 }
 
-/* r = sum of element residuals at (x, v, u, t); jac (if not NULL) += element Jacobians with c */
-static int assemble(ftcas_instance* s, const double* x, const double* v, const double* u, const double* modes,
-                    double t, const double* c, double* r, double* jac) {
+/* r = sum of element residuals at (x, v, acc, u, t); jac (if not NULL) += element Jacobians with c */
+static int assemble(ftcas_instance* s, const double* x, const double* v, const double* acc, const double* u,
+                    const double* modes, double t, const double* c, double* r, double* jac) {
   const ftcas_model* m = s->m;
   memset(r, 0, sizeof(double) * m->nx);
   if (jac) memset(jac, 0, sizeof(double) * m->jac_nnz);
@@ -114,7 +119,7 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
     const int nx = a->nq + a->nz + a->nw;
     gather_inputs(s, a, u);
     for (int e = 0; e < a->count; ++e) {
-      gather(s, a, e, x, v);
+      gather(s, a, e, x, v, acc);
       if (call(s, a, e, K_EVAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
         return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", m->kernels[a->kernel].name, a->name, e);
       const int* xm = a->xmap + (size_t)e * nx;
@@ -186,7 +191,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
   s->lu_iwork = (int*)calloc(nx ? nx : 1, sizeof(int));
   s->mass = dalloc(m->mass_nnz, &ok);
   int mx = 1, mj = 1, mu = 1, my = 1, mm = 1, mmode = 1;
-  int sa = 9, sr = 2, si = 0, sw = 0;
+  int sa = 10, sr = 2, si = 0, sw = 0;
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
     const int n = a->nq + a->nz + a->nw;
@@ -204,7 +209,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     work_max(kk->output_work, &sa, &sr, &si, &sw);
     work_max(kk->update_work, &sa, &sr, &si, &sw);
   }
-  s->xloc = dalloc(mx, &ok); s->vloc = dalloc(mx, &ok); s->uloc = dalloc(mu, &ok); s->rloc = dalloc(mx, &ok);
+  s->xloc = dalloc(mx, &ok); s->vloc = dalloc(mx, &ok); s->aloc = dalloc(mx, &ok); s->uloc = dalloc(mu, &ok); s->rloc = dalloc(mx, &ok);
   s->jloc = dalloc(mj, &ok); s->yloc = dalloc(my > mmode ? my : mmode, &ok); s->mloc = dalloc(mm, &ok);
   s->arg = (const double**)calloc(sa, sizeof(double*));
   s->res = (double**)calloc(sr, sizeof(double*));
@@ -299,12 +304,12 @@ int ftcas_initialize(ftcas_instance* s) {
   if (!s) return FTCAS_ERR_ARG;
   const ftcas_model* m = s->m;
   const int nqz = m->nq + m->nz;
-  const double c[4] = {0.0, 0.0, 0.0, 1.0};
+  const double c[5] = {0.0, 0.0, 1.0, 0.0, 1.0};
   int st, worst = -1;
   double err = INFINITY;
   memset(s->acc, 0, sizeof(double) * nqz);
   for (int it = 0; it < m->newton_max_iter; ++it) {
-    if ((st = assemble(s, s->x, s->v, s->u, s->modes, s->t, c, s->r, s->jac))) return st;
+    if ((st = assemble(s, s->x, s->v, s->acc, s->u, s->modes, s->t, c, s->r, s->jac))) return st;
     add_inertia(s, s->acc, 1.0, 1.0, s->r, s->jac);
     if ((st = factor_solve(s, s->t))) return st;
     for (int i = 0; i < nqz; ++i) s->acc[i] += s->dx[i];
@@ -325,12 +330,12 @@ int ftcas_initialize(ftcas_instance* s) {
 int ftcas_static(ftcas_instance* s, int max_iter) {
   if (!s) return FTCAS_ERR_ARG;
   const ftcas_model* m = s->m;
-  const double c[4] = {1.0, 0.0, 1.0, 1.0};
+  const double c[5] = {1.0, 0.0, 0.0, 1.0, 1.0};
   int st, worst = -1;
   memset(s->v, 0, sizeof(double) * m->nq);
   memset(s->acc, 0, sizeof(double) * (m->nq + m->nz));
   for (int it = 0; it < max_iter; ++it) {
-    if ((st = assemble(s, s->x, s->v, s->u, s->modes, s->t, c, s->r, s->jac))) return st;
+    if ((st = assemble(s, s->x, s->v, s->acc, s->u, s->modes, s->t, c, s->r, s->jac))) return st;
     if ((st = factor_solve(s, s->t))) return st;
     for (int i = 0; i < m->nx; ++i) s->x[i] += s->dx[i];
     if (correction_norm(s, &worst) <= 1.0) return FTCAS_OK;
@@ -367,7 +372,7 @@ static int update_modes(ftcas_instance* s) {
     if (!a->nmode) continue;
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
-      gather(s, a, e, s->x, s->v);
+      gather(s, a, e, s->x, s->v, s->acc);
       if (call(s, a, e, K_UPDATE, s->modes, s->t, NULL, s->yloc, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "mode update failed on %s[%d]", a->name, e);
       double* me = s->modes + a->mode_off + (size_t)e * a->nmode;
@@ -386,7 +391,8 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   const int nx = m->nx, nq = m->nq, nqz = m->nq + m->nz;
   const double am = m->alpha_m, af = m->alpha_f, b = m->beta, g = m->gamma;
   const double c_mass = (1.0 - am) / (b * h * h), c_cap = (1.0 - am) / (g * h);
-  const double c[4] = {1.0 - af, (1.0 - af) * g / (b * h), 1.0 - af, 1.0 - af};
+  /* d(x_af, v_af, a_am, z_af, w_af) / d(x_{n+1}) */
+  const double c[5] = {1.0 - af, (1.0 - af) * g / (b * h), c_mass, 1.0 - af, 1.0 - af};
   const double t_a = s->t + (1.0 - af) * h;
   double* ua = s->ua;
   int st, worst = -1;
@@ -406,7 +412,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     for (int i = 0; i < nx; ++i) s->xa[i] = (1.0 - af) * s->x[i] + af * s->x_old[i];
     for (int i = 0; i < nq; ++i) s->va[i] = (1.0 - af) * s->v[i] + af * s->v_old[i];
     for (int i = 0; i < nqz; ++i) s->acc_m[i] = (1.0 - am) * s->acc[i] + am * s->acc_old[i];
-    if ((st = assemble(s, s->xa, s->va, ua, s->modes, t_a, c, s->r, s->jac))) { exhausted = 0; break; }
+    if ((st = assemble(s, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, s->r, s->jac))) { exhausted = 0; break; }
     add_inertia(s, s->acc_m, c_mass, c_cap, s->r, s->jac);
     if ((st = factor_solve(s, t_a))) { exhausted = 0; break; }
     for (int i = 0; i < nx; ++i) s->x[i] += s->dx[i];
@@ -470,7 +476,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     if (!a->ny) continue;
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
-      gather(s, a, e, s->x, s->v);
+      gather(s, a, e, s->x, s->v, s->acc);
       double* out = s->yloc;
       if (call(s, a, e, K_OUTPUT, s->modes, s->t, NULL, out, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d]", a->name, e);
@@ -503,10 +509,10 @@ int ftcas_simulate(ftcas_instance* s, int nsteps, double h, const double* u_traj
   return FTCAS_OK;
 }
 
-int ftcas_eval(ftcas_instance* s, const double* x, const double* v, const double* u, const double* modes, double t,
-               const double* c, double* r, double* jac) {
+int ftcas_eval(ftcas_instance* s, const double* x, const double* v, const double* acc, const double* u,
+               const double* modes, double t, const double* c, double* r, double* jac) {
   if (!s || !x || !r || !c) return FTCAS_ERR_ARG;
-  return assemble(s, x, v ? v : s->v, u ? u : s->u, modes ? modes : s->modes, t, c, r, jac);
+  return assemble(s, x, v ? v : s->v, acc ? acc : s->acc, u ? u : s->u, modes ? modes : s->modes, t, c, r, jac);
 }
 
 void ftcas_mass_values(const ftcas_instance* s, double* mass) {

@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 
 from ftcas.generators.c_kernels import kernel_source
+from ftcas.modeling.component import Component
+from ftcas.modeling.elements import PointMass, SpringDamper
 from ftcas.runtime.native import compile_model
 from helpers import example, oscillator
 from test_convergence import pendulum, series_springs, standard_linear_solid
@@ -16,7 +18,7 @@ SYSTEMS = {
     "pendulum": pendulum,
     "duffing": lambda: oscillator(k3=1e6, d=0.1, name="duffing"),
 }
-BLOCKS = {"q": (1, 0, 0, 0), "v": (0, 1, 0, 0), "z": (0, 0, 1, 0), "w": (0, 0, 0, 1)}
+BLOCKS = {"q": (1, 0, 0, 0, 0), "v": (0, 1, 0, 0, 0), "z": (0, 0, 0, 1, 0), "w": (0, 0, 0, 0, 1)}
 
 
 def _point(flat, seed=0):
@@ -51,7 +53,7 @@ def test_c_jacobian_matches_symbolic_and_finite_differences(model):
     flat, inst = model
     x, v = _point(flat, 7)
     X, V = ca.SX.sym("x", flat.nx), ca.SX.sym("v", flat.nq)
-    r = flat.residual_function(X, V, flat.input_defaults, flat.mode_start, flat.param_vector(), 0.3)
+    r = flat.residual_function(X, V, np.zeros(flat.nq), flat.input_defaults, flat.mode_start, flat.param_vector(), 0.3)
     sym = {"q": ca.jacobian(r, X[: flat.nq]) if flat.nq else None, "v": ca.jacobian(r, V) if flat.nq else None,
            "z": ca.jacobian(r, X[flat.nq:flat.nq + flat.nz]) if flat.nz else None,
            "w": ca.jacobian(r, X[flat.nq + flat.nz:]) if flat.nw else None}
@@ -119,3 +121,43 @@ def test_identical_inputs_give_identical_bits():
         i1.step(1e-4)
         i2.step(1e-4)
     assert np.array_equal(i1.x, runs[0].x[-1]) and np.array_equal(i2.x, runs[0].x[-1])
+
+
+class InertiaThroughAcceleration(Component):
+    """A point mass whose inertia is written as a force -m a (the form rotating-frame inertia takes)."""
+
+    def define(self, e):
+        m = e.parameter("m", 1.0, positive=True)
+        x = e.dof("x", nominal=1e-3)
+        e.expose("x", x)
+        e.apply(x, -m * x.a)
+        e.output("kinetic_energy", 0.5 * m * x.v ** 2)
+
+
+def test_state_dependent_inertia_through_accelerations():
+    """Inertia given through a (not the constant mass matrix) gives the same motion and an exact d/da block."""
+    from ftcas.modeling.system import System
+
+    def chain(mass_component):
+        s = System("chain_a" if mass_component is InertiaThroughAcceleration else "chain_m")
+        masses = s.add("mass", mass_component(), count=3, m=0.7)
+        springs = s.add("spring", SpringDamper(), count=4, k=900.0, k3=1e7)
+        s.connect(springs.port("a")[1:], masses.port("x"))
+        s.connect(springs.port("b")[:-1], masses.port("x"))
+        s.ground(springs.port("a")[0])
+        s.ground(springs.port("b")[-1])
+        return s
+
+    results = []
+    for comp in (PointMass, InertiaThroughAcceleration):
+        flat = chain(comp).flatten()
+        inst = compile_model(flat).instance()
+        inst.reset(x=[0.01, -0.004, 0.002])
+        inst.initialize()
+        results.append(inst.simulate(500, 1e-3).x)
+        if comp is InertiaThroughAcceleration:
+            assert flat.depends_on_acceleration
+            a = np.array([0.3, -0.2, 0.5])
+            _, jac = inst.evaluate(np.zeros(3), np.zeros(3), a=a, c=(0, 0, 1, 0, 0))
+            np.testing.assert_allclose(_dense(flat, jac), 0.7 * np.eye(3), rtol=1e-14)
+    np.testing.assert_allclose(results[1], results[0], rtol=1e-10, atol=1e-14)

@@ -66,16 +66,19 @@ def linearize(inst: Instance, x=None, v=None, u=None, t: float = 0.0) -> Lineari
     v = inst.v if v is None else np.asarray(v, float)
     u = inst.inputs if u is None else np.asarray(u, float)
     blocks = {}
-    for name, c in (("q", (1, 0, 0, 0)), ("v", (0, 1, 0, 0)), ("z", (0, 0, 1, 0)), ("w", (0, 0, 0, 1))):
+    coefficients = {"q": (1, 0, 0, 0, 0), "v": (0, 1, 0, 0, 0), "a": (0, 0, 1, 0, 0), "z": (0, 0, 0, 1, 0),
+                    "w": (0, 0, 0, 0, 1)}
+    cols = {"q": slice(0, f.nq), "v": slice(0, f.nq), "a": slice(0, f.nq), "z": slice(f.nq, f.nq + f.nz),
+            "w": slice(f.nq + f.nz, f.nx)}
+    for name, c in coefficients.items():
         _, jac = inst.evaluate(x, v, u=u, modes=inst.modes, t=t, c=c)
-        full = _dense(f, jac)
-        cols = {"q": slice(0, f.nq), "v": slice(0, f.nq), "z": slice(f.nq, f.nq + f.nz),
-                "w": slice(f.nq + f.nz, f.nx)}[name]
-        blocks[name] = full[:, cols]
+        blocks[name] = _dense(f, jac)[:, cols[name]]
     mass = np.zeros((f.nx, f.nx))
     rows = np.repeat(np.arange(f.nx), np.diff(f.mass_rowptr))
     mass[rows, f.mass_colind] = inst.mass_values()
-    return Linearization(M=mass[: f.nq, : f.nq], D=mass[f.nq:f.nq + f.nz, f.nq:f.nq + f.nz], J=blocks)
+    # inertia that depends on the state (rotating frames) adds d r / d a to the constant mass
+    M = mass[: f.nq, : f.nq] + blocks["a"][: f.nq]
+    return Linearization(M=M, D=mass[f.nq:f.nq + f.nz, f.nq:f.nq + f.nz], J=blocks)
 
 
 @dataclass

@@ -30,7 +30,9 @@ def idas_reference(flat: FlatModel, t_grid, x0=None, v0=None, u=None, modes=None
     z, w = ca.SX.sym("z", nz), ca.SX.sym("w", nw)
     t = ca.SX.sym("t")
     x = ca.vertcat(q, z, w)
-    r = flat.residual_function(x, v, u, modes, flat.param_vector(), t)
+    if flat.depends_on_acceleration:
+        raise NotImplementedError("IDAS reference for state-dependent inertia: use the acceleration-free form")
+    r = flat.residual_function(x, v, ca.DM.zeros(nq), u, modes, flat.param_vector(), t)
     rate = -ca.mtimes(ca.DM(m_inv), r[: nq + nz])
     ode = [v, rate[:nq]] + ([rate[nq:nq + nz]] if nz else [])   # (a 1x1 sliced past its end is 1x0)
     dae = {"x": ca.vertcat(q, v, z), "ode": ca.vertcat(*ode), "t": t}

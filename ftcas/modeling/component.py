@@ -51,6 +51,7 @@ class Variable:
     doc: str = ""
     sym: ca.SX = field(default=None, repr=False)      # position / state / algebraic value
     vel: ca.SX = field(default=None, repr=False)      # velocity (dofs only)
+    accel: ca.SX = field(default=None, repr=False)    # acceleration (dofs only)
 
     @property
     def q(self) -> ca.SX:
@@ -61,6 +62,13 @@ class Variable:
         if self.kind != "dof":
             raise ModelError(f"variable {self.name!r} is a {self.kind}, it has no velocity")
         return self.vel
+
+    @property
+    def a(self) -> ca.SX:
+        """Acceleration, for inertia that depends on the state (rotating or moving frames)."""
+        if self.kind != "dof":
+            raise ModelError(f"variable {self.name!r} is a {self.kind}, it has no acceleration")
+        return self.accel
 
     @property
     def value(self) -> ca.SX:
@@ -80,6 +88,7 @@ class Port:
     doc: str = ""
     syms: list = field(default_factory=list, repr=False)
     vels: list = field(default_factory=list, repr=False)
+    accels: list = field(default_factory=list, repr=False)
 
     @property
     def q(self) -> ca.SX:
@@ -90,6 +99,12 @@ class Port:
         if self.kind != "dof":
             raise ModelError(f"port {self.name!r} connects {self.kind} variables, it has no velocity")
         return ca.vertcat(*self.vels)
+
+    @property
+    def a(self) -> ca.SX:
+        if self.kind != "dof":
+            raise ModelError(f"port {self.name!r} connects {self.kind} variables, it has no acceleration")
+        return ca.vertcat(*self.accels)
 
     @property
     def value(self) -> ca.SX:
@@ -112,7 +127,11 @@ class PortEntry:
 
     @property
     def v(self):
-        return self.port.v[self.index]
+        return self.port.vels[self.index]
+
+    @property
+    def a(self):
+        return self.port.accels[self.index]
 
 
 @dataclass
@@ -163,6 +182,7 @@ class ElementBuilder:
         var = Variable(name, kind, float(start), float(nominal), unit, doc, ca.SX.sym(name))
         if kind == "dof":
             var.vel = ca.SX.sym("der_" + name)
+            var.accel = ca.SX.sym("der2_" + name)
         self.variables[name] = var
         return var
 
@@ -210,6 +230,7 @@ class ElementBuilder:
             port.syms.append(ca.SX.sym(f"{name}_{i}"))
             if kind == "dof":
                 port.vels.append(ca.SX.sym(f"der_{name}_{i}"))
+                port.accels.append(ca.SX.sym(f"der2_{name}_{i}"))
         self.ports[name] = port
         return port
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..discretize.scheme import NewtonOptions, Scheme, newmark
 from ..errors import ModelError
-from .kernel import Kernel
+from .kernel import ARG_NAMES, Kernel
 from .system import System
 
 GROUND = -1
@@ -137,10 +137,11 @@ class FlatModel:
         return np.concatenate([lay.params.ravel() for lay in self.arrays]) if self.arrays else np.zeros(0)
 
     # -- symbolic (CasADi) view: reference evaluation, linearisation, IDAS, OCP ------------
-    def _mapped(self, which: str, x, v, u, m, p, t, c):
+    def _mapped(self, which: str, x, v, a, u, m, p, t, c):
         """Evaluate one kernel function for every element with Function.map; returns per-array results."""
         x_ext = ca.vertcat(x, 0)
         v_ext = ca.vertcat(v, 0)
+        a_ext = ca.vertcat(a, 0)
         results = []
         p_off = 0
         for lay in self.arrays:
@@ -156,6 +157,7 @@ class FlatModel:
 
             q_loc = gather(x_ext, xm[:, :k.nq], k.nq)
             v_loc = gather(v_ext, vm, k.nq)
+            a_loc = gather(a_ext, vm, k.nq)
             z_loc = gather(x_ext, xm[:, k.nq:k.nq + k.nz], k.nz)
             w_loc = gather(x_ext, xm[:, k.nq + k.nz:], k.nw)
             nm = len(k.mode_names)
@@ -165,35 +167,44 @@ class FlatModel:
             npar = lay.params.shape[1]
             p_loc = ca.reshape(p[p_off:p_off + npar * lay.count], npar, lay.count) if npar else ca.DM(0, lay.count)
             p_off += npar * lay.count
-            results.append((lay, fn(q_loc, v_loc, z_loc, w_loc, m_loc, u_loc, p_loc, t, c)))
+            results.append((lay, fn(q_loc, v_loc, a_loc, z_loc, w_loc, m_loc, u_loc, p_loc, t, c)))
         return results
 
     @cached_property
     def _symbols(self):
         x = ca.SX.sym("x", self.nx)
         v = ca.SX.sym("v", self.nq)
+        a = ca.SX.sym("a", self.nq)
         u = ca.SX.sym("u", self.nu)
         m = ca.SX.sym("m", self.nmode)
         p = ca.SX.sym("p", len(self.param_vector()))
         t = ca.SX.sym("t")
-        c = ca.SX.sym("c", 4)
-        return x, v, u, m, p, t, c
+        c = ca.SX.sym("c", 5)
+        return x, v, a, u, m, p, t, c
 
     @cached_property
     def residual_function(self) -> ca.Function:
-        """r(x, v, u, m, p, t): the summed element residuals (no inertia), as in the generated C."""
-        x, v, u, m, p, t, c = self._symbols
+        """r(x, v, a, u, m, p, t): the summed element residuals (without the constant mass terms), as in the C."""
+        x, v, a, u, m, p, t, c = self._symbols
         r = ca.SX.zeros(self.nx)
-        for lay, (r_loc, _) in self._mapped("eval", x, v, u, m, p, t, ca.DM.ones(4)):
+        for lay, (r_loc, _) in self._mapped("eval", x, v, a, u, m, p, t, ca.DM.ones(5)):
             r += self._scatter_matrix(lay) @ ca.vec(r_loc)
-        return ca.Function(f"{self.name}_residual", [x, v, u, m, p, t], [r], ["x", "v", "u", "m", "p", "t"], ["r"])
+        return ca.Function(f"{self.name}_residual", [x, v, a, u, m, p, t], [r],
+                           ["x", "v", "a", "u", "m", "p", "t"], ["r"])
+
+    @cached_property
+    def depends_on_acceleration(self) -> bool:
+        """True when some element has state-dependent inertia (it reads accelerations)."""
+        x, v, a, u, m, p, t, c = self._symbols
+        return bool(self.nq) and ca.depends_on(self.residual_function(x, v, a, u, m, p, t), a)
 
     @cached_property
     def output_function(self) -> ca.Function:
-        x, v, u, m, p, t, c = self._symbols
-        parts = [ca.vec(y) for _, y in self._mapped("output", x, v, u, m, p, t, c)]
+        x, v, a, u, m, p, t, c = self._symbols
+        parts = [ca.vec(y) for _, y in self._mapped("output", x, v, a, u, m, p, t, c)]
         y = ca.vertcat(*parts) if parts else ca.SX(0, 1)
-        return ca.Function(f"{self.name}_outputs", [x, v, u, m, p, t], [y], ["x", "v", "u", "m", "p", "t"], ["y"])
+        return ca.Function(f"{self.name}_outputs", [x, v, a, u, m, p, t], [y],
+                           ["x", "v", "a", "u", "m", "p", "t"], ["y"])
 
     def _scatter_matrix(self, lay: ArrayLayout) -> ca.DM:
         nloc = lay.kernel.nx
@@ -214,19 +225,20 @@ class FlatModel:
                 continue
             fn = k.mass.map(lay.count, "serial")
             dummy = [ca.DM.zeros(fn.size1_in(i), fn.size2_in(i)) for i in range(fn.n_in())]
-            dummy[6] = ca.DM(lay.params.T) if lay.params.size else ca.DM(0, lay.count)
+            dummy[ARG_NAMES.index("p")] = ca.DM(lay.params.T) if lay.params.size else ca.DM(0, lay.count)
             vals = np.asarray(ca.DM(fn(*dummy)).nonzeros()).reshape(lay.count, -1)   # per element, CCS order
             gr, gc = lay.xmap[:, rows], lay.xmap[:, cols]
             keep = (gr >= 0) & (gc >= 0)
             np.add.at(mass, (gr[keep], gc[keep]), vals[keep])
         return mass
 
-    def evaluate(self, x, v, u=None, m=None, t=0.0, p=None) -> np.ndarray:
-        """Numeric residual r(x, v, ...) from the symbolic functions (the reference for the C code)."""
+    def evaluate(self, x, v, a=None, u=None, m=None, t=0.0, p=None) -> np.ndarray:
+        """Numeric residual r(x, v, a, ...) from the symbolic functions (the reference for the C code)."""
+        a = np.zeros(self.nq) if a is None else a
         u = self.input_defaults if u is None else u
         m = self.mode_start if m is None else m
         p = self.param_vector() if p is None else p
-        return np.asarray(self.residual_function(x, v, u, m, p, t)).ravel()
+        return np.asarray(self.residual_function(x, v, a, u, m, p, t)).ravel()
 
 
 def _port_bindings(system: System, owned_index: dict[str, np.ndarray]) -> dict[tuple[str, str], np.ndarray]:

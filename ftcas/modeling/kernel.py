@@ -1,18 +1,19 @@
 """Turn one component's declarations into its element kernel: a few small CasADi functions.
 
-Every kernel function takes the same nine arguments, the element's local view of the system:
+Every kernel function takes the same ten arguments, the element's local view of the system:
 
-    q, v   local dof positions and velocities  (owned dofs first, then dof-port entries)
+    q, v, a  local dof positions, velocities, accelerations (owned dofs first, then dof-port entries)
     z      local first-order states            (owned, then state-port entries)
     w      local algebraic variables           (owned, then algebraic-port entries)
     m      the element's modes, u its inputs, p its parameters, t time
-    c      Jacobian coefficients (cq, cv, cz, cw) chosen by the time integrator
+    c      Jacobian coefficients (cq, cv, ca, cz, cw) chosen by the time integrator
 
 and the functions are
 
     eval:   r = local residual contribution (size nq + nz + nw),
-            J = cq dr/dq + cv dr/dv | cz dr/dz | cw dr/dw   (sparse, structural pattern)
-    mass:   local mass / capacity matrix over [q; z]         (depends on p only)
+            J = cq dr/dq + cv dr/dv + ca dr/da | cz dr/dz | cw dr/dw   (sparse, structural)
+    mass:   local constant mass / capacity matrix over [q; z]   (depends on p only; inertia
+            that depends on the state, as in a rotating frame, goes into r through ``a``)
     output: per-element outputs
     update: new modes after an accepted step
 
@@ -29,7 +30,7 @@ import numpy as np
 from ..errors import ModelError
 from .component import Component, ElementBuilder
 
-ARG_NAMES = ("q", "v", "z", "w", "m", "u", "p", "t", "c")
+ARG_NAMES = ("q", "v", "a", "z", "w", "m", "u", "p", "t", "c")
 
 
 @dataclass(frozen=True)
@@ -92,12 +93,12 @@ def _local_layout(b: ElementBuilder) -> list[LocalVar]:
     return local
 
 
-def _symbol(b: ElementBuilder, lv: LocalVar, velocity: bool = False) -> ca.SX:
+def _symbol(b: ElementBuilder, lv: LocalVar, derivative: int = 0) -> ca.SX:
     if lv.source[0] == "var":
         var = b.variables[lv.source[1]]
-        return var.vel if velocity else var.sym
+        return (var.sym, var.vel, var.accel)[derivative]
     port = b.ports[lv.source[1]]
-    return (port.vels if velocity else port.syms)[lv.source[2]]
+    return (port.syms, port.vels, port.accels)[derivative][lv.source[2]]
 
 
 def compile_kernel(component: Component, prefix: str) -> Kernel:
@@ -110,15 +111,16 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
     nx = nq + nz + nw
 
     q = ca.vertcat(*[_symbol(b, lv) for lv in local[:nq]]) if nq else ca.SX(0, 1)
-    v = ca.vertcat(*[_symbol(b, lv, True) for lv in local[:nq]]) if nq else ca.SX(0, 1)
+    v = ca.vertcat(*[_symbol(b, lv, 1) for lv in local[:nq]]) if nq else ca.SX(0, 1)
+    acc = ca.vertcat(*[_symbol(b, lv, 2) for lv in local[:nq]]) if nq else ca.SX(0, 1)
     z = ca.vertcat(*[_symbol(b, lv) for lv in local[nq:nq + nz]]) if nz else ca.SX(0, 1)
     w = ca.vertcat(*[_symbol(b, lv) for lv in local[nq + nz:]]) if nw else ca.SX(0, 1)
     m = ca.vertcat(*[s for s, _ in b.modes.values()]) if b.modes else ca.SX(0, 1)
     u = ca.vertcat(*[s for s, _, _ in b.inputs.values()]) if b.inputs else ca.SX(0, 1)
     p = ca.vertcat(*[par.sym for par in b.parameters.values()]) if b.parameters else ca.SX(0, 1)
     t = b.time
-    c = ca.SX.sym("c", 4)
-    args = [q, v, z, w, m, u, p, t, c]
+    c = ca.SX.sym("c", 5)
+    args = [q, v, acc, z, w, m, u, p, t, c]
 
     def key_of(target) -> tuple:
         return ("var", target[1]) if target[0] == "var" else ("port", target[1], target[2])
@@ -131,11 +133,11 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
     # the exact local Jacobian of the integrator's residual, combined with its coefficients
     jac = ca.SX(nx, nx)
     if nq:
-        jac[:, :nq] = c[0] * ca.jacobian(r, q) + c[1] * ca.jacobian(r, v)
+        jac[:, :nq] = c[0] * ca.jacobian(r, q) + c[1] * ca.jacobian(r, v) + c[2] * ca.jacobian(r, acc)
     if nz:
-        jac[:, nq:nq + nz] = c[2] * ca.jacobian(r, z)
+        jac[:, nq:nq + nz] = c[3] * ca.jacobian(r, z)
     if nw:
-        jac[:, nq + nz:] = c[3] * ca.jacobian(r, w)
+        jac[:, nq + nz:] = c[4] * ca.jacobian(r, w)
 
     nqz = nq + nz
     mass = ca.SX(nqz, nqz)
@@ -146,7 +148,7 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
                 entry = matrix if matrix.shape == (1, 1) else matrix[a, bb]
                 if not entry.is_zero():
                     mass[ia, ib] = mass[ia, ib] + entry
-    if nqz and ca.depends_on(mass, ca.vertcat(q, v, z, w, m, u, t)):
+    if nqz and ca.depends_on(mass, ca.vertcat(q, v, acc, z, w, m, u, t)):
         raise ModelError(f"{component.name}: a mass or capacity may depend on parameters only")
 
     outputs = ca.vertcat(*b.outputs.values()) if b.outputs else ca.SX(0, 1)

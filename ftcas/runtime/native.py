@@ -86,7 +86,7 @@ def _load(path: str) -> C.CDLL:
     lib.ftcas_step.argtypes = [C.c_void_p, C.c_double, _d]
     lib.ftcas_simulate.argtypes = [C.c_void_p, C.c_int, C.c_double, _d, _d, _d, _d]
     lib.ftcas_outputs.argtypes = [C.c_void_p, _d, _d]
-    lib.ftcas_eval.argtypes = [C.c_void_p, _d, _d, _d, _d, C.c_double, _d, _d, _d]
+    lib.ftcas_eval.argtypes = [C.c_void_p, _d, _d, _d, _d, _d, C.c_double, _d, _d, _d]
     lib.ftcas_mass_values.argtypes = [C.c_void_p, _d]
     lib.ftcas_message.restype = C.c_char_p
     lib.ftcas_message.argtypes = [C.c_void_p]
@@ -289,18 +289,25 @@ class Instance:
         self._check(self.lib.ftcas_outputs(self._ptr, _dp(self._y), _dp(self._g)), "outputs")
         return self._y.copy(), self._g.copy()
 
-    def evaluate(self, x, v, u=None, modes=None, t: float = 0.0, c=(1.0, 1.0, 1.0, 1.0), jacobian: bool = True):
-        """Summed element residual and Jacobian values from the compiled code (for checks)."""
+    def evaluate(self, x, v, a=None, u=None, modes=None, t: float = 0.0, c=(1.0, 1.0, 1.0, 1.0, 1.0),
+                 jacobian: bool = True):
+        """Summed element residual and Jacobian values from the compiled code (for checks).
+
+        ``c`` = (cq, cv, ca, cz, cw) weighs the Jacobian blocks d/dq, d/dv, d/da, d/dz, d/dw.
+        """
         f = self.flat
         x = np.ascontiguousarray(x, dtype=float)
         v = np.ascontiguousarray(v, dtype=float)
+        acc = np.zeros(f.nq + f.nz)
+        if a is not None:
+            acc[: f.nq] = a
         u = np.ascontiguousarray(f.input_defaults if u is None else u, dtype=float)
         modes = np.ascontiguousarray(f.mode_start if modes is None else modes, dtype=float)
         c = np.ascontiguousarray(c, dtype=float)
         r = np.zeros(f.nx)
         jac = np.zeros(f.jac_nnz) if jacobian else None
-        self._check(self.lib.ftcas_eval(self._ptr, _dp(x), _dp(v), _dp(u), _dp(modes), t, _dp(c), _dp(r), _dp(jac)),
-                    "evaluation")
+        self._check(self.lib.ftcas_eval(self._ptr, _dp(x), _dp(v), _dp(acc), _dp(u), _dp(modes), t, _dp(c), _dp(r),
+                                        _dp(jac)), "evaluation")
         return r, jac
 
     def mass_values(self) -> np.ndarray:
