@@ -118,6 +118,18 @@ def positive_int(text: str) -> int:
     return value
 
 
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+def figure_path(text: str) -> Path:
+    """argparse type of a plot file name: a supported image suffix."""
+    path = Path(text)
+    if path.suffix.lower() not in FIGURE_SUFFIXES:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a file name ending in "
+                                         f"{', '.join(FIGURE_SUFFIXES)} (e.g. jacobian.png)")
+    return path
+
+
 def add_json_flag(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout instead of tables")
 

@@ -29,7 +29,7 @@ def sparsity_plot(flat, path: str | Path) -> Path:
     cols = np.asarray(flat.jac_colind, dtype=np.int64)
     fig = _figure(6.0, 6.0)
     ax = fig.add_subplot()
-    size = float(np.clip(250.0 / max(n, 1), 0.3, 6.0))
+    size = float(np.clip(300.0 / max(n, 1), 0.5, 12.0))     # about one cell of the 5-inch axes
     ax.plot(cols, rows, "s", markersize=size, color="tab:blue", markeredgewidth=0, linestyle="none")
     ax.set_xlim(-0.5, n - 0.5)
     ax.set_ylim(n - 0.5, -0.5)
@@ -38,18 +38,18 @@ def sparsity_plot(flat, path: str | Path) -> Path:
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("unknown")
     ax.set_ylabel("equation")
-    ax.set_title(f"{flat.name}: Jacobian {n} x {n}, nnz {flat.jac_nnz}, density {flat.jac_density:.3g}",
-                 fontsize=10)
-    blocks = [("dofs", 0, flat.nq), ("states", flat.nq, flat.nq + flat.nz),
-              ("algebraic", flat.nq + flat.nz, n)]
+    blocks = [(label, start, stop) for label, start, stop in
+              (("dofs q", 0, flat.nq), ("states z", flat.nq, flat.nq + flat.nz), ("algebraic w", flat.nq + flat.nz, n))
+              if stop > start]
     for label, start, stop in blocks:
-        if stop <= start:
-            continue
-        if 0 < start < n:
-            ax.axvline(start - 0.5, color="0.4", linewidth=0.6)
-            ax.axhline(start - 0.5, color="0.4", linewidth=0.6)
-        ax.text((start + stop - 1) / 2, -0.5, label, ha="center", va="bottom", fontsize=8, color="0.3",
-                transform=ax.transData, clip_on=False)
+        if start > 0:
+            ax.axvline(start - 0.5, color="0.35", linewidth=0.6)
+            ax.axhline(start - 0.5, color="0.35", linewidth=0.6)
+        if len(blocks) > 1:
+            ax.text((start + stop - 1) / 2, -0.5 - 0.01 * n, label, ha="center", va="bottom", fontsize=8,
+                    color="0.3", clip_on=False)
+    ax.set_title(f"{flat.name}: Jacobian {n} x {n}, nnz {flat.jac_nnz}, density {flat.jac_density:.3g}",
+                 fontsize=10, pad=16 if len(blocks) > 1 else 6)
     return _save(fig, path)
 
 
@@ -84,9 +84,7 @@ def spectrum_plot(freq, amplitude, lines_hz, title: str, path: str | Path, note:
     ax.set_xlim(0, fmax)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("|X(f)| (m s)")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(title + ("\n" + note if note else ""), fontsize=9)
     ax.grid(True, which="major", linewidth=0.3)
     ax.legend(loc="upper left", fontsize=8)
-    if note:
-        ax.text(0.99, 0.02, note, transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="0.3")
     return _save(fig, path)

@@ -1,0 +1,163 @@
+"""``ftcas bench compile|step``: figures of the code-generation pipeline (no pass/fail).
+
+Both measure the ring of masses in ``models/examples/ring_of_masses.py``, the prototype of the
+belt: one kernel per element type, so the generated C should not grow with the segment count.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from contextlib import contextmanager
+
+from .common import add_json_flag, example_path, int_list, load_model, positive_int, print_json, \
+    stderr_console, stdout_console
+
+HELP = "benchmark code generation and the compiled step (prints figures)"
+MODEL = "ring_of_masses"
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("bench", help=HELP, description=HELP + f"; model: models/examples/{MODEL}.py.")
+    sub = p.add_subparsers(dest="bench", metavar="BENCH", title="benchmarks", required=True)
+
+    c = sub.add_parser("compile", help="flatten, C generation and compile time versus the segment count",
+                       description="Flatten, C generation and compile time (cache bypassed: a fresh FTCAS_CACHE) "
+                                   "of the ring of masses at each segment count, the generated source size, and "
+                                   "whether the sources are identical across counts. The -O level is $FTCAS_OPT "
+                                   "(default -O2).")
+    c.add_argument("--counts", type=int_list, default=[60, 360], metavar="N,N,...",
+                   help="segment counts (default 60,360)")
+    add_json_flag(c)
+    c.set_defaults(run=run_compile)
+
+    s = sub.add_parser("step", help="wall time and Newton iterations per step versus the segment count",
+                       description="Per-step cost of the compiled ring of masses: simulate N steps of 1e-4 s "
+                                   "from a small random displacement (no recording), best of --repeat runs.")
+    s.add_argument("--counts", type=int_list, default=[60, 120, 240], metavar="N,N,...",
+                   help="segment counts (default 60,120,240)")
+    s.add_argument("--steps", type=positive_int, default=5000, metavar="N", help="steps per run (default 5000)")
+    s.add_argument("--repeat", type=positive_int, default=3, metavar="R", help="runs per count, best kept (default 3)")
+    add_json_flag(s)
+    s.set_defaults(run=run_step)
+
+
+@contextmanager
+def fresh_cache():
+    """FTCAS_CACHE pointing to an empty temporary directory for the duration."""
+    old = os.environ.get("FTCAS_CACHE")
+    with tempfile.TemporaryDirectory(prefix="ftcas-bench-cache-") as tmp:
+        os.environ["FTCAS_CACHE"] = tmp
+        try:
+            yield tmp
+        finally:
+            if old is None:
+                os.environ.pop("FTCAS_CACHE", None)
+            else:
+                os.environ["FTCAS_CACHE"] = old
+
+
+def _machine() -> dict:
+    import platform
+    return {"cpus": os.cpu_count(), "machine": platform.machine(), "python": platform.python_version()}
+
+
+# -- compile ----------------------------------------------------------------------------------
+def run_compile(args: argparse.Namespace) -> int:
+    from ftcas.generators.c_kernels import library_sources
+    from ftcas.runtime.build import build_shared, optimisation_flag
+
+    err = stderr_console()
+    path = example_path(MODEL)
+    rows, sources_seen = [], []
+    for n in args.counts:
+        err.print(f"[dim]bench compile: {MODEL} n={n}[/dim]")
+        t0 = time.perf_counter()
+        system = load_model(path, {"n": n})
+        t1 = time.perf_counter()
+        flat = system.flatten()
+        t2 = time.perf_counter()
+        sources = library_sources(flat)
+        t3 = time.perf_counter()
+        with fresh_cache():
+            result = build_shared(sources, f"ftcas_{flat.name}")
+        t4 = time.perf_counter()
+        if result.cached:       # cannot happen with an empty cache; guards the measurement
+            raise RuntimeError("bench compile: the library came from the cache")
+        sources_seen.append(sources)
+        rows.append({
+            "count": n, "unknowns": flat.nx, "jacobian_nnz": flat.jac_nnz,
+            "build_s": t1 - t0, "flatten_s": t2 - t1, "generate_s": t3 - t2, "compile_s": t4 - t3,
+            "source_bytes": sum(len(text.encode()) for text in sources.values()),
+            "generated_bytes": len(sources["ftcas_kernels.c"].encode()) if "ftcas_kernels.c" in sources else None,
+        })
+    identical = all(s == sources_seen[0] for s in sources_seen[1:])
+    out = {"model": MODEL, "opt": optimisation_flag(), "compile": rows, "identical_source": identical,
+           "machine": _machine()}
+    if args.json:
+        print_json(out)
+        return 0
+    from rich.table import Table
+    table = Table(title=f"ftcas bench compile: {MODEL}, {out['opt']}, cache bypassed", title_justify="left")
+    for col in ("segments", "unknowns", "nnz", "build s", "flatten s", "generate s", "compile s",
+                "source bytes", "generated bytes"):
+        table.add_column(col, justify="right")
+    for r in rows:
+        table.add_row(str(r["count"]), str(r["unknowns"]), str(r["jacobian_nnz"]), f"{r['build_s']:.3f}",
+                      f"{r['flatten_s']:.3f}", f"{r['generate_s']:.3f}", f"{r['compile_s']:.2f}",
+                      f"{r['source_bytes']:,}", f"{r['generated_bytes']:,}")
+    con = stdout_console()
+    con.print(table)
+    con.print(f"identical generated sources across counts: {'yes' if identical else 'NO'}  "
+              f"(build = load + kernel derivation, compile = gcc {out['opt']} of all sources)")
+    return 0
+
+
+# -- step -------------------------------------------------------------------------------------
+def run_step(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ftcas.runtime.native import compile_model
+
+    err = stderr_console()
+    path = example_path(MODEL)
+    h = 1e-4
+    rows = []
+    for n in args.counts:
+        err.print(f"[dim]bench step: {MODEL} n={n}, {args.steps} steps x {args.repeat}[/dim]")
+        flat = load_model(path, {"n": n}).flatten()
+        model = compile_model(flat)
+        inst = model.instance()
+        x0 = np.random.default_rng(n).normal(scale=1e-4, size=flat.nx)
+        best, newton = float("inf"), 0.0
+        for _ in range(args.repeat):
+            inst.reset(x=x0)
+            inst.initialize()
+            before = inst.stats()
+            start = time.perf_counter()
+            inst.simulate(args.steps, h, record_x=False, record_outputs=False)
+            wall = time.perf_counter() - start
+            after = inst.stats()
+            steps = after["steps"] - before["steps"]
+            its = after["newton_iterations"] - before["newton_iterations"]
+            if wall < best:
+                best, newton = wall, its / max(steps, 1)
+        rows.append({"count": n, "unknowns": flat.nx, "jacobian_nnz": flat.jac_nnz, "lu_nnz": flat.lu.nnz_lu,
+                     "steps": args.steps, "h": h, "us_per_step": 1e6 * best / args.steps,
+                     "newton_per_step": newton, "cached": model.cached})
+    out = {"model": MODEL, "step": rows, "machine": _machine()}
+    if args.json:
+        print_json(out)
+        return 0
+    from rich.table import Table
+    table = Table(title=f"ftcas bench step: {MODEL}, h = {h:g} s, best of {args.repeat} x {args.steps} steps",
+                  title_justify="left")
+    for col in ("segments", "unknowns", "nnz", "LU nnz", "us / step", "us / step / unknown", "Newton / step"):
+        table.add_column(col, justify="right")
+    for r in rows:
+        table.add_row(str(r["count"]), str(r["unknowns"]), str(r["jacobian_nnz"]), str(r["lu_nnz"]),
+                      f"{r['us_per_step']:.2f}", f"{r['us_per_step'] / r['unknowns']:.3f}",
+                      f"{r['newton_per_step']:.2f}")
+    stdout_console().print(table)
+    return 0
