@@ -105,7 +105,7 @@ int ftcas_static(ftcas_instance* s, int max_iter);
 /* advance from t to t + h with inputs u_next (nu, or NULL = hold) at t + h */
 int ftcas_step(ftcas_instance* s, double h, const double* u_next);
 /* nsteps steps of size h; u_traj (nsteps x nu, row-major) or NULL; records (each may be NULL):
- * x_rec nsteps x nx, y_rec nsteps x ny, g_rec nsteps x ngout */
+ * x_rec nsteps x nx, y_rec nsteps x ny, g_rec nsteps x ngout (without y_rec too) */
 int ftcas_simulate(ftcas_instance* s, int nsteps, double h, const double* u_traj, double* x_rec, double* y_rec,
                    double* g_rec);
 /* per-element outputs (ny) and global outputs (ngout) at the current state; either may be NULL */

@@ -23,6 +23,7 @@ struct ftcas_instance {
   double* lu_work;
   /* element-local buffers, sized for the largest array */
   double *xloc, *vloc, *aloc, *uloc, *rloc, *jloc, *yloc, *mloc;
+  double* y_all;                      /* per-element outputs when the caller records only global ones */
   const double** arg;
   double** res;
   int* iw;
@@ -61,7 +62,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_work);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s);
 }
 
@@ -211,6 +212,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
   }
   s->xloc = dalloc(mx, &ok); s->vloc = dalloc(mx, &ok); s->aloc = dalloc(mx, &ok); s->uloc = dalloc(mu, &ok); s->rloc = dalloc(mx, &ok);
   s->jloc = dalloc(mj, &ok); s->yloc = dalloc(my > mmode ? my : mmode, &ok); s->mloc = dalloc(mm, &ok);
+  s->y_all = dalloc(m->ny, &ok);
   s->arg = (const double**)calloc(sa, sizeof(double*));
   s->res = (double**)calloc(sr, sizeof(double*));
   s->iw = (int*)calloc(si ? si : 1, sizeof(int));
@@ -470,7 +472,7 @@ int ftcas_step(ftcas_instance* s, double h, const double* u_next) {
 
 int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
   const ftcas_model* m = s->m;
-  double* yy = y;
+  double* yy = y ? y : (g ? s->y_all : NULL);
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
     if (!a->ny) continue;
@@ -484,7 +486,6 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     }
   }
   if (g) {
-    if (!yy) return fail(s, FTCAS_ERR_ARG, "global outputs need the per-element output buffer");
     for (int k = 0; k < m->ngout; ++k) {
       double sum = 0.0;
       for (int j = m->gout_ptr[k]; j < m->gout_ptr[k + 1]; ++j) sum += yy[m->gout_idx[j]];
@@ -499,11 +500,11 @@ int ftcas_simulate(ftcas_instance* s, int nsteps, double h, const double* u_traj
   if (!s || nsteps < 0) return FTCAS_ERR_ARG;
   const ftcas_model* m = s->m;
   int st;
-  if (g_rec && !y_rec) return fail(s, FTCAS_ERR_ARG, "recording global outputs needs y_rec");
   for (int n = 0; n < nsteps; ++n) {
     if ((st = ftcas_step(s, h, u_traj ? u_traj + (size_t)n * m->nu : NULL))) return st;
     if (x_rec) memcpy(x_rec + (size_t)n * m->nx, s->x, sizeof(double) * m->nx);
-    if (y_rec && (st = ftcas_outputs(s, y_rec + (size_t)n * m->ny, g_rec ? g_rec + (size_t)n * m->ngout : NULL)))
+    if ((y_rec || g_rec) && (st = ftcas_outputs(s, y_rec ? y_rec + (size_t)n * m->ny : NULL,
+                                                 g_rec ? g_rec + (size_t)n * m->ngout : NULL)))
       return st;
   }
   return FTCAS_OK;

@@ -29,5 +29,16 @@ def load_system(path: str | Path, **options):
         build = getattr(module, "build_system", None)
         if build is None:
             raise ModelError(f"{path}: a Python model file must define build_system(**options)")
-        return build(**options)
+        import inspect
+        accepted = [n for n in inspect.signature(build).parameters]
+        unknown = sorted(set(options) - set(accepted))
+        if unknown and not any(p.kind == p.VAR_KEYWORD for p in inspect.signature(build).parameters.values()):
+            raise ModelError(f"{path}: unknown option(s) {unknown}; build_system accepts {accepted}")
+        try:
+            return build(**options)
+        except FtcasError:
+            raise
+        except (TypeError, ValueError) as exc:
+            raise ModelError(f"{path}: build_system({', '.join(f'{k}={v!r}' for k, v in options.items())}) "
+                             f"failed: {exc}") from None
     raise ModelError(f"{path}: unknown model file type {path.suffix!r} (expected .py)")

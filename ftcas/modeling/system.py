@@ -128,8 +128,8 @@ class System:
             raise ModelError(f"element array name {name!r} must be an identifier")
         if name in self.arrays:
             raise ModelError(f"{self.name}: element array {name!r} added twice")
-        if int(count) != count or count < 1:
-            raise ModelError(f"{name}: count must be a positive integer, got {count}")
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise ModelError(f"{name}: count must be a positive integer, got {count!r}")
         key = component.structure_key()
         if key not in self._kernels:
             self._kernels[key] = compile_kernel(component, f"k{len(self._kernels)}")

@@ -13,12 +13,14 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..errors import FtcasError
+
 DEFAULT_FLAGS = ("-O2", "-fPIC", "-shared", "-std=c99", "-Wall", "-Wno-unused-variable",
                  "-Wno-unused-parameter", "-Wno-unused-but-set-variable", "-fno-fast-math")
 
 
-class BuildError(RuntimeError):
-    """The C compiler rejected generated or shipped code."""
+class BuildError(FtcasError, RuntimeError):
+    """No C compiler, or the compiler rejected generated or shipped code."""
 
 
 @dataclass(frozen=True)

@@ -269,8 +269,12 @@ class Instance:
         u = None if u is None else np.ascontiguousarray(u, dtype=float)
         self._check(self.lib.ftcas_step(self._ptr, h, _dp(u)), "step")
 
-    def simulate(self, nsteps: int, h: float, u=None, record_x: bool = True, record_outputs: bool = True):
-        """Run ``nsteps`` steps in one C call; ``u`` is None, one input vector, or nsteps x nu."""
+    def simulate(self, nsteps: int, h: float, u=None, record_x: bool = True, record_outputs: bool | str = True):
+        """Run ``nsteps`` steps in one C call; ``u`` is None, one input vector, or nsteps x nu.
+
+        ``record_outputs``: True (per-element and global outputs), "global" (global only: cheaper) or False.
+        Results hold the states after each step (the initial state is not repeated).
+        """
         f = self.flat
         if u is not None:
             u = np.asarray(u, dtype=float)
@@ -279,7 +283,7 @@ class Instance:
                 raise SimulationError(f"{f.name}: inputs must be ({nsteps}, {f.nu}), got {u.shape}")
         t0 = self.time
         xs = np.zeros((nsteps, f.nx)) if record_x else None
-        ys = np.zeros((nsteps, f.ny)) if record_outputs else None
+        ys = np.zeros((nsteps, f.ny)) if record_outputs is True else None
         gs = np.zeros((nsteps, len(f.global_output_names))) if record_outputs else None
         status = self.lib.ftcas_simulate(self._ptr, nsteps, h, _dp(u), _dp(xs), _dp(ys), _dp(gs))
         self._check(status, "simulation")
