@@ -338,6 +338,9 @@ int ftcas_static(ftcas_instance* s, int max_iter) {
   memset(s->acc, 0, sizeof(double) * (m->nq + m->nz));
   for (int it = 0; it < max_iter; ++it) {
     if ((st = assemble(s, s->x, s->v, s->acc, s->u, s->modes, s->t, c, s->r, s->jac))) return st;
+    /* a sliver of capacity keeps states whose rate does not depend on them (a sticking slider)
+     * where they are, without moving the equilibrium of the others */
+    add_inertia(s, s->acc, 0.0, 1e-6, s->r, s->jac);
     if ((st = factor_solve(s, s->t))) return st;
     for (int i = 0; i < m->nx; ++i) s->x[i] += s->dx[i];
     if (correction_norm(s, &worst) <= 1.0) return FTCAS_OK;

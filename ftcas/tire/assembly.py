@@ -1,0 +1,100 @@
+"""Assemble the tire structure (belt on rim) as a system of element arrays from its parameters."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..modeling.system import System
+from .belt import (BeltJoint, BeltLink, BeltNode, RimContact, Sidewall, SidewallFriction, SidewallMaxwell,
+                   node_position)
+from .parameters import StructureParameters
+
+HUB_OUTPUTS = [f"hub_{kind}_{axis}" for kind in ("force", "moment") for axis in "xyz"]
+
+
+def reference_geometry(radius: float, segments: int) -> dict:
+    theta = 2 * math.pi * np.arange(segments) / segments
+    chord = 2 * radius * math.sin(math.pi / segments)
+    # the joint angle of the reference polygon, measured the way BeltJoint measures it
+    import casadi as ca
+    r = [np.asarray(node_position(ca.DM.zeros(4), th, radius)).ravel() for th in theta[:3]]
+    c1, c2 = r[1] - r[0], r[2] - r[1]
+    angle = math.atan2(c1[2] * c2[0] - c1[0] * c2[2], c1[0] * c2[0] + c1[2] * c2[2])
+    return {"theta": theta, "arc": 2 * math.pi * radius / segments, "chord": chord, "joint_angle": angle}
+
+
+def build_structure(params: StructureParameters, name: str = "tire", system: System | None = None) -> System:
+    """The belt, sidewalls, dynamic stiffening, hysteresis and rim contact, on a rim moved by inputs."""
+    v = params.values
+    n, x = params.segments, params.shapes
+    R, width = v["belt_radius"], v["belt_width"]
+    geo = reference_geometry(R, n)
+    theta, arc, chord = geo["theta"], geo["arc"], geo["chord"]
+    sys = system or System(name)
+    opts = {"shapes": x}
+    nodes = sys.add("belt", BeltNode(**opts), count=n, mass=v["belt_mass_per_length"] * arc,
+                    rotary_inertia=v["belt_rotary_inertia_per_length"] * arc, theta=theta, radius=R,
+                    centrifugal_tension_share=v["centrifugal_tension_share"], gravity=v["gravity"])
+    next_ = np.roll(np.arange(n), -1)
+    prev_ = np.roll(np.arange(n), 1)
+
+    sidewall = sys.add("sidewall", Sidewall(shapes=x, belt_width=width), count=n, theta=theta, radius=R, length=arc,
+                       radial_stiffness=v["sidewall_radial_stiffness"],
+                       radial_stiffness_per_pressure=v["sidewall_radial_stiffness_per_pressure"],
+                       radial_progressivity=v["sidewall_radial_progressivity"],
+                       tangential_stiffness=v["sidewall_tangential_stiffness"],
+                       tangential_stiffness_per_pressure=v["sidewall_tangential_stiffness_per_pressure"],
+                       lateral_stiffness=v["sidewall_lateral_stiffness"],
+                       lateral_stiffness_per_pressure=v["sidewall_lateral_stiffness_per_pressure"],
+                       torsion_stiffness=v["sidewall_torsion_stiffness"],
+                       torsion_stiffness_per_pressure=v["sidewall_torsion_stiffness_per_pressure"],
+                       radial_damping=v["sidewall_radial_damping"], tangential_damping=v["sidewall_tangential_damping"],
+                       lateral_damping=v["sidewall_lateral_damping"], torsion_damping=v["sidewall_torsion_damping"])
+    rim_side = [sidewall]
+    sys.connect(sidewall.port("node"), nodes.port("node"))
+    if v["radial_dynamic_stiffness"] > 0 or v["tangential_dynamic_stiffness"] > 0:
+        maxwell = sys.add("maxwell", SidewallMaxwell(**opts), count=n, theta=theta, radius=R, length=arc,
+                          time_constant=v["dynamic_stiffening_time_constant"],
+                          radial_stiffness=v["radial_dynamic_stiffness"],
+                          tangential_stiffness=v["tangential_dynamic_stiffness"])
+        sys.connect(maxwell.port("node"), nodes.port("node"))
+        rim_side.append(maxwell)
+    if v["radial_friction_force"] > 0 or v["tangential_friction_force"] > 0:
+        friction = sys.add("hysteresis", SidewallFriction(**opts), count=n, theta=theta, radius=R, length=arc,
+                           relaxation_time=v["friction_relaxation_time"],
+                           radial_stiffness=v["radial_friction_stiffness"], radial_force=v["radial_friction_force"],
+                           tangential_stiffness=v["tangential_friction_stiffness"],
+                           tangential_force=v["tangential_friction_force"])
+        sys.connect(friction.port("node"), nodes.port("node"))
+        rim_side.append(friction)
+    if v["rim_contact_stiffness"] > 0:
+        contact = sys.add("rim_contact", RimContact(shapes=x, belt_width=width, rim_width=v["rim_width"]), count=n,
+                          theta=theta, radius=R, length=arc, rim_radius=v["rim_radius"],
+                          inner_offset=v["belt_inner_offset"], stiffness=v["rim_contact_stiffness"],
+                          progressivity=v["rim_contact_progressivity"])
+        sys.connect(contact.port("node"), nodes.port("node"))
+        rim_side.append(contact)
+        sys.output("rim_contact_force", contact, "contact_force")
+
+    # the inflated shape at nominal pressure is the reference: the chords are pre-stretched to carry it
+    tension0 = v["nominal_pressure"] * v["pressurized_width"] * R * math.cos(math.pi / n)
+    links = sys.add("link", BeltLink(**opts), count=n, theta_a=theta, theta_b=theta[next_] + 2 * math.pi * (next_ == 0),
+                    radius=R, reference_length=chord, rest_length=chord / (1 + tension0 / v["belt_extension_stiffness"]),
+                    extension_stiffness=v["belt_extension_stiffness"], torsion_stiffness=v["belt_torsion_stiffness"],
+                    pressurized_width=v["pressurized_width"])
+    sys.connect(links.port("a"), nodes.port("node"))
+    sys.connect(links.port("b"), nodes.port("node")[next_])
+    joints = sys.add("joint", BeltJoint(shapes=x, belt_width=width), count=n, theta_prev=theta[prev_], theta=theta,
+                     theta_next=theta[next_], radius=R, reference_length=chord, reference_angle=geo["joint_angle"],
+                     in_plane_bending_stiffness=v["belt_in_plane_bending_stiffness"],
+                     out_of_plane_bending_stiffness=v["belt_out_of_plane_bending_stiffness"],
+                     lateral_bending_stiffness=v["belt_lateral_bending_stiffness"])
+    sys.connect(joints.port("prev"), nodes.port("node")[prev_])
+    sys.connect(joints.port("node"), nodes.port("node"))
+    sys.connect(joints.port("next"), nodes.port("node")[next_])
+
+    for out in HUB_OUTPUTS:
+        for arr in rim_side:
+            sys.output(out, arr, out)
+    return sys

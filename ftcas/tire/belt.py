@@ -1,0 +1,351 @@
+"""The flexible belt on its rim: segment nodes, sidewall couplings, belt links and joints.
+
+Each belt node i (reference angle theta_i in the rim frame) carries 4 + x degrees of freedom
+
+    u (tangential), v (lateral), w (radial), beta (rotation about the circumferential axis),
+    a_1 .. a_x (coefficients of lateral bending shapes across the width)
+
+with node position r = (R + w) e_r + u e_t + v e_y, where e_r = (cos t, 0, -sin t),
+e_t = (-sin t, 0, -cos t) (direction of positive spin about +y) and (e_t, e_y, e_r) is right-handed.
+The radial displacement across the width y in [-b/2, b/2] is
+
+    w(y) = w + beta y + sum_k a_k psi_k(y),
+
+psi_k the elastic free-free bending-beam eigenfunctions (orthonormal on the width, orthogonal
+to the rigid modes, so the mass matrix stays diagonal; Ritz-Galerkin).
+
+Elements (each one component, one kernel):
+    BeltNode        masses, rim-frame inertial forces (Coriolis, centrifugal, frame acceleration), gravity
+    Sidewall        belt-to-rim springs and dampers: radial at both belt edges (so radial stiffness also
+                    resists torsion and lateral bending), tangential, lateral, torsion; pressure dependent
+    SidewallMaxwell radial and tangential Maxwell arms (dynamic stiffening), one state each
+    SidewallFriction radial and tangential friction elements (spring + Coulomb slider, hysteresis)
+    RimContact      progressive unilateral springs between the rim flanges and the belt inner side
+    BeltLink        between neighbours: extension (exact chord), inflation pressure as a follower load
+                    on the deformed chord, twist
+    BeltJoint       at each node with both neighbours: in-plane bending (exact chord angle),
+                    out-of-plane bending, circumferential bending of the lateral shapes
+
+Energies are written once and differentiated by CasADi, so the stiffness is exact and symmetric
+where the physics is conservative; pressure and the frame's Coriolis terms are not.
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from ..modeling.component import Component, ElementBuilder
+from .rim import rim_frame
+
+BASE_DOFS = ("u", "v", "w", "beta")
+
+
+def dof_names(shapes: int) -> list[str]:
+    return list(BASE_DOFS) + [f"a{k + 1}" for k in range(shapes)]
+
+
+@lru_cache(maxsize=None)
+def free_free_roots(count: int) -> tuple[float, ...]:
+    """Roots of cos(l) cosh(l) = 1 (elastic free-free beam modes), by Newton from the asymptote."""
+    roots = []
+    for k in range(1, count + 1):
+        lam = (k + 0.5) * math.pi
+        for _ in range(50):
+            f = math.cos(lam) * math.cosh(lam) - 1.0
+            df = -math.sin(lam) * math.cosh(lam) + math.cos(lam) * math.sinh(lam)
+            step = f / df
+            lam -= step
+            if abs(step) < 1e-14 * lam:
+                break
+        roots.append(lam)
+    return tuple(roots)
+
+
+def shape_function(k: int, xi):
+    """psi_k(xi), xi in [0, 1] across the width: free-free eigenfunction k (1-based), unit mean square."""
+    lam = free_free_roots(k)[-1]
+    sigma = (math.cosh(lam) - math.cos(lam)) / (math.sinh(lam) - math.sin(lam))
+    lib = ca if isinstance(xi, (ca.SX, ca.MX)) else np
+    return (lib.cosh(lam * xi) + lib.cos(lam * xi) - sigma * (lib.sinh(lam * xi) + lib.sin(lam * xi)))
+
+
+def lateral_shape_values(shapes: int, y, width: float) -> np.ndarray:
+    """psi_k at lateral positions y (m from the belt centre), shape (len(y), shapes)."""
+    xi = (np.asarray(y, float) + 0.5 * width) / width
+    return np.column_stack([shape_function(k + 1, xi) for k in range(shapes)]) if shapes else np.zeros((len(xi), 0))
+
+
+def basis(theta):
+    e_r = ca.vertcat(ca.cos(theta), 0, -ca.sin(theta))
+    e_t = ca.vertcat(-ca.sin(theta), 0, -ca.cos(theta))
+    e_y = ca.DM([0, 1, 0])
+    return e_t, e_y, e_r
+
+
+def node_position(dofs, theta, radius):
+    """Rim-frame position of the belt centre line at a node."""
+    e_t, e_y, e_r = basis(theta)
+    return (radius + dofs[2]) * e_r + dofs[0] * e_t + dofs[1] * e_y
+
+
+def polar(dofs, radius):
+    """(radial, tangential arc) displacement of a node against the rim: rotation-exact."""
+    rho = ca.sqrt((radius + dofs[2]) ** 2 + dofs[0] ** 2)
+    return rho - radius, radius * ca.atan2(dofs[0], radius + dofs[2])
+
+
+def radial_at(dofs, y, shapes: int, width: float, radius):
+    """Radial displacement of the belt at lateral position y (numbers), from polar radius, torsion and shapes."""
+    psi = lateral_shape_values(shapes, [y], width)[0]
+    value = polar(dofs, radius)[0] + dofs[3] * y
+    for k in range(shapes):
+        value = value + dofs[4 + k] * float(psi[k])
+    return value
+
+
+def apply_energy(e: ElementBuilder, port, energy, dissipation=None) -> None:
+    """Forces -dU/dq (and -dD/dv for a Rayleigh dissipation function) on a port."""
+    e.apply(port, -ca.gradient(energy, port.q))
+    if dissipation is not None:
+        e.apply(port, -ca.gradient(dissipation, port.v))
+
+
+def rate(expr, port):
+    """Time derivative of an expression of the port's positions."""
+    return ca.jtimes(expr, port.q, port.v)
+
+
+class BeltNode(Component):
+    """The masses of one belt segment, and the inertial forces of the rotating, moving rim frame."""
+
+    def define(self, e: ElementBuilder) -> None:
+        shapes = self.options.get("shapes", 0)
+        m = e.parameter("mass", unit="kg", positive=True)
+        inertia = e.parameter("rotary_inertia", unit="kg m^2", positive=True)
+        theta = e.parameter("theta", unit="rad")
+        radius = e.parameter("radius", unit="m", positive=True)
+        share = e.parameter("centrifugal_tension_share", 1.0, min=0.0, max=1.0)
+        g = e.parameter("gravity", 9.81, unit="m/s^2")
+        dofs = [e.dof("u", mass=m, nominal=1e-3), e.dof("v", mass=m, nominal=1e-3), e.dof("w", mass=m, nominal=1e-3),
+                e.dof("beta", mass=inertia, nominal=1e-2, unit="rad")]
+        dofs += [e.dof(f"a{k + 1}", mass=m, nominal=1e-3) for k in range(shapes)]
+        e.expose("node", *dofs)
+        rim = rim_frame(e)
+        q = ca.vertcat(*[d.q for d in dofs])
+        v = ca.vertcat(*[d.v for d in dofs])
+        e_t, e_y, e_r = basis(theta)
+        r = node_position(q, theta, radius)
+        r_dot = v[0] * e_t + v[1] * e_y + v[2] * e_r
+        w, alpha = rim.omega, rim.alpha
+        gravity = rim.to_rim(ca.vertcat(0, 0, -g))
+        inertial = m * (2 * ca.cross(w, r_dot) + ca.cross(w, ca.cross(w, r)) + ca.cross(alpha, r)
+                        + rim.acceleration - gravity)
+        # the sidewalls carry (1 - kappa) of the centrifugal load at the reference shape (a dead load)
+        r_ref = radius * e_r
+        inertial -= (1 - share) * m * ca.cross(w, ca.cross(w, r_ref))
+        for dof, direction in zip(dofs[:3], (e_t, e_y, e_r)):
+            e.apply(dof, -ca.dot(inertial, direction))
+        e.output("kinetic_energy_rim_frame", 0.5 * m * ca.sumsqr(v[:3]) + 0.5 * inertia * v[3] ** 2
+                 + 0.5 * m * ca.sumsqr(v[4:]))
+        e.output("radial", q[2])
+
+
+class Sidewall(Component):
+    """Belt-to-rim springs and dampers of one segment (stiffness per length times segment length)."""
+
+    def define(self, e: ElementBuilder) -> None:
+        shapes, width = self.options.get("shapes", 0), self.options["belt_width"]
+        node = e.port("node", 4 + shapes)
+        theta = e.parameter("theta", unit="rad")
+        radius = e.parameter("radius", positive=True)
+        length = e.parameter("length", positive=True, doc="segment arc length")
+        p = e.input("inflation_pressure", 0.0, unit="Pa")
+        stiff = {}
+        for name in ("radial", "tangential", "lateral", "torsion"):
+            k0 = e.parameter(f"{name}_stiffness", 0.0, min=0.0)
+            kp = e.parameter(f"{name}_stiffness_per_pressure", 0.0, min=0.0)
+            stiff[name] = (k0 + kp * p) * length
+        cubic = e.parameter("radial_progressivity", 0.0, min=0.0) * length
+        damp = {name: e.parameter(f"{name}_damping", 0.0, min=0.0) * length
+                for name in ("radial", "tangential", "lateral", "torsion")}
+        q = node.q
+        edges = [radial_at(q, side * 0.5 * width, shapes, width, radius) for side in (-1.0, 1.0)]
+        _, tangential = polar(q, radius)
+        energy = sum(0.25 * stiff["radial"] * d ** 2 + 0.125 * cubic * d ** 4 for d in edges)
+        energy += 0.5 * stiff["tangential"] * tangential ** 2 + 0.5 * stiff["lateral"] * q[1] ** 2
+        energy += 0.5 * stiff["torsion"] * q[3] ** 2
+        rates = [rate(d, node) for d in edges] + [rate(tangential, node)]
+        dissipation = (0.25 * damp["radial"] * (rates[0] ** 2 + rates[1] ** 2) + 0.5 * damp["tangential"] * rates[2] ** 2
+                       + 0.5 * damp["lateral"] * node.v[1] ** 2 + 0.5 * damp["torsion"] * node.v[3] ** 2)
+        apply_energy(e, node, energy, dissipation)
+        add_hub_outputs(e, node, -ca.gradient(energy, q) - ca.gradient(dissipation, node.v), theta, radius)
+        e.output("deflection", 0.5 * (edges[0] + edges[1]))
+
+
+def add_hub_outputs(e: ElementBuilder, node, generalized_force, theta, radius) -> None:
+    """Force and moment this element exerts on the rim (global frame, at the rim centre).
+
+    The element's energy depends on the belt only through its rim-frame position, so the rim takes
+    the opposite of the force on the belt node and its moment about the centre (Noether).
+    """
+    rim = rim_frame(e)
+    e_t, e_y, e_r = basis(theta)
+    q = generalized_force
+    force_on_belt = q[0] * e_t + q[1] * e_y + q[2] * e_r
+    r = node_position(node.q, theta, radius)
+    moment_on_belt = ca.cross(r, force_on_belt) + q[3] * e_t
+    f_rim, m_rim = rim.to_global(-force_on_belt), rim.to_global(-moment_on_belt)
+    for i, axis in enumerate("xyz"):
+        e.output(f"hub_force_{axis}", f_rim[i])
+        e.output(f"hub_moment_{axis}", m_rim[i])
+
+
+class SidewallMaxwell(Component):
+    """Radial and tangential Maxwell arms (spring k in series with a damper k tau) from belt to rim."""
+
+    def define(self, e: ElementBuilder) -> None:
+        shapes = self.options.get("shapes", 0)
+        node = e.port("node", 4 + shapes)
+        theta = e.parameter("theta", unit="rad")
+        radius = e.parameter("radius", positive=True)
+        length = e.parameter("length", positive=True)
+        tau = e.parameter("time_constant", 1e-3, positive=True)
+        radial, tangential = polar(node.q, radius)
+        force = []
+        for name, delta in (("radial", radial), ("tangential", tangential)):
+            k = e.parameter(f"{name}_stiffness", 0.0, min=0.0) * length
+            s = e.state(f"{name}_damper", nominal=1e-3, unit="m", doc="damper elongation")
+            f = k * (delta - s.value)
+            e.der(s, (delta - s.value) / tau)
+            force.append(f)
+            e.output(f"{name}_force", f)
+        gen = -(force[0] * ca.gradient(radial, node.q) + force[1] * ca.gradient(tangential, node.q))
+        e.apply(node, gen)
+        add_hub_outputs(e, node, gen, theta, radius)
+
+
+class SidewallFriction(Component):
+    """Radial and tangential friction elements: spring k in series with a Coulomb slider of limit F.
+
+    The slider position is a state; its mode is 0 (stick) or +-1 (sliding in that direction). Sliding
+    relaxes the spring force onto the limit within ``relaxation_time``; the mode switches after each
+    step: stick -> slide when |F| > limit, slide -> stick when the force falls back below it.
+    """
+
+    def define(self, e: ElementBuilder) -> None:
+        shapes = self.options.get("shapes", 0)
+        node = e.port("node", 4 + shapes)
+        theta = e.parameter("theta", unit="rad")
+        radius = e.parameter("radius", positive=True)
+        length = e.parameter("length", positive=True)
+        relax = e.parameter("relaxation_time", 1e-4, positive=True)
+        radial, tangential = polar(node.q, radius)
+        gen = ca.SX.zeros(node.size)
+        for name, delta in (("radial", radial), ("tangential", tangential)):
+            k = e.parameter(f"{name}_stiffness", 0.0, min=0.0) * length
+            limit = e.parameter(f"{name}_force", 0.0, min=0.0) * length
+            s = e.state(f"{name}_slider", nominal=1e-3, unit="m")
+            mode = e.mode(f"{name}_sliding", 0.0)
+            f = k * (delta - s.value)
+            # sliding: the slider follows so that the force relaxes to mode * limit
+            target = delta - mode * limit / ca.fmax(k, 1e-30)
+            e.der(s, ca.if_else(mode == 0, 0.0, (target - s.value) / relax))
+            e.update(mode, ca.if_else(mode == 0,
+                                      ca.if_else(ca.fabs(f) > limit, ca.sign(f), 0.0),
+                                      ca.if_else(mode * f < limit, 0.0, mode)))
+            gen -= f * ca.gradient(delta, node.q)
+            e.output(f"{name}_force", f)
+        e.apply(node, gen)
+        add_hub_outputs(e, node, gen, theta, radius)
+
+
+class RimContact(Component):
+    """Progressive unilateral springs along both rim flanges, against the belt's inner side (misuse)."""
+
+    def define(self, e: ElementBuilder) -> None:
+        shapes, width, flanges = self.options.get("shapes", 0), self.options["belt_width"], self.options["rim_width"]
+        node = e.port("node", 4 + shapes)
+        theta = e.parameter("theta", unit="rad")
+        radius = e.parameter("radius", positive=True)
+        length = e.parameter("length", positive=True)
+        rim_radius = e.parameter("rim_radius", positive=True)
+        offset = e.parameter("inner_offset", 0.0, min=0.0)
+        k = e.parameter("stiffness", 0.0, min=0.0) * length
+        k3 = e.parameter("progressivity", 0.0, min=0.0) * length
+        energy, total = 0, 0
+        for side in (-1.0, 1.0):
+            inner = radius + radial_at(node.q, side * 0.5 * flanges, shapes, width, radius) - offset
+            pen = ca.fmax(rim_radius - inner, 0.0)
+            energy += 0.5 * k * pen ** 2 + 0.25 * k3 * pen ** 4
+            total += k * pen + k3 * pen ** 3
+        apply_energy(e, node, energy)
+        add_hub_outputs(e, node, -ca.gradient(energy, node.q), theta, radius)
+        e.output("contact_force", total)
+
+
+class BeltLink(Component):
+    """Between neighbouring nodes a and b: extension, inflation pressure on the chord, twist."""
+
+    def define(self, e: ElementBuilder) -> None:
+        shapes = self.options.get("shapes", 0)
+        a, b = e.port("a", 4 + shapes), e.port("b", 4 + shapes)
+        theta_a, theta_b = e.parameter("theta_a"), e.parameter("theta_b")
+        radius = e.parameter("radius", positive=True)
+        ref_length = e.parameter("reference_length", positive=True, doc="chord length at the reference shape")
+        rest_length = e.parameter("rest_length", positive=True, doc="unstressed chord length")
+        ea = e.parameter("extension_stiffness", positive=True)
+        gj = e.parameter("torsion_stiffness", 0.0, min=0.0)
+        width_p = e.parameter("pressurized_width", 0.0, min=0.0)
+        p = e.input("inflation_pressure", 0.0, unit="Pa")
+        ra, rb = node_position(a.q, theta_a, radius), node_position(b.q, theta_b, radius)
+        chord = rb - ra
+        length = ca.norm_2(chord)
+        twist = (b.q[3] - a.q[3]) / ref_length + (b.q[1] - a.q[1]) / (ref_length * radius)
+        energy = 0.5 * ea / rest_length * (length - rest_length) ** 2 + 0.5 * gj * ref_length * twist ** 2
+        apply_energy(e, a, energy)
+        apply_energy(e, b, energy)
+        # follower pressure: p b times the in-plane normal of the deformed chord, half to each node
+        in_plane = ca.vertcat(chord[0], 0, chord[2])
+        load = p * width_p * ca.cross(in_plane, ca.DM([0, 1, 0]))
+        for port, theta in ((a, theta_a), (b, theta_b)):
+            e_t, e_y, e_r = basis(theta)
+            half = 0.5 * load
+            e.apply(port, ca.vertcat(ca.dot(half, e_t), 0, ca.dot(half, e_r), ca.SX.zeros(port.size - 3)))
+        e.output("tension", ea * (length - rest_length) / rest_length)
+
+
+class BeltJoint(Component):
+    """At a node with neighbours: in-plane bending, out-of-plane bending, bending of the lateral shapes."""
+
+    def define(self, e: ElementBuilder) -> None:
+        shapes = self.options.get("shapes", 0)
+        prev, node, nxt = (e.port(n, 4 + shapes) for n in ("prev", "node", "next"))
+        thetas = [e.parameter(n) for n in ("theta_prev", "theta", "theta_next")]
+        radius = e.parameter("radius", positive=True)
+        ref_length = e.parameter("reference_length", positive=True)
+        ref_angle = e.parameter("reference_angle", doc="chord angle change at the reference shape")
+        ei_in = e.parameter("in_plane_bending_stiffness", 0.0, min=0.0)
+        ei_out = e.parameter("out_of_plane_bending_stiffness", 0.0, min=0.0)
+        r = [node_position(port.q, th, radius) for port, th in zip((prev, node, nxt), thetas)]
+        c1, c2 = r[1] - r[0], r[2] - r[1]
+        # signed angle between successive chords projected on the wheel plane (about +y)
+        cross_y = c1[2] * c2[0] - c1[0] * c2[2]
+        angle = ca.atan2(cross_y, c1[0] * c2[0] + c1[2] * c2[2])
+        energy = 0.5 * ei_in / ref_length * (angle - ref_angle) ** 2
+        curvature_out = (nxt.q[1] - 2 * node.q[1] + prev.q[1]) / ref_length ** 2 - node.q[3] / radius
+        energy += 0.5 * ei_out * ref_length * curvature_out ** 2
+        # the shapes bend along the circumference like the belt, and across the width with their own
+        # stiffness: int psi_k''^2 = lambda_k^4 on the unit width
+        ei_lat = e.parameter("lateral_bending_stiffness", 0.0, min=0.0)
+        width = self.options.get("belt_width", 1.0)
+        for k in range(shapes):
+            second = (nxt.q[4 + k] - 2 * node.q[4 + k] + prev.q[4 + k]) / ref_length ** 2
+            energy += 0.5 * ei_in * ref_length * second ** 2
+            lam = free_free_roots(k + 1)[-1]
+            energy += 0.5 * ei_lat * lam ** 4 / width ** 3 * ref_length * node.q[4 + k] ** 2
+        for port in (prev, node, nxt):
+            apply_energy(e, port, energy)
+        e.output("bending_moment", ei_in * (angle - ref_angle) / ref_length)

@@ -1,0 +1,170 @@
+"""The tire structure's internal parameters and how they are read from a property file.
+
+Internal parameters live in ``[FTCAS_STRUCTURE]`` (physics) and ``[FTCAS_NUMERICS]``
+(discretisation), in the units of the file's ``[UNITS]`` section; operating conditions in
+``[OPERATING_CONDITIONS]``. Every key is declared once here with its dimension, bounds and
+meaning, so reading, writing, validation and documentation come from one table.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+from ..errors import ModelError
+from ..io import tir
+
+L, F, M, T, P = "length", "force", "mass", "time", "pressure"
+
+
+@dataclass(frozen=True)
+class Key:
+    name: str
+    dimension: dict
+    default: float | None = None
+    min: float | None = None
+    max: float | None = None
+    positive: bool = False
+    doc: str = ""
+
+
+STRUCTURE_KEYS = [
+    # geometry
+    Key("belt_radius", {L: 1}, positive=True, doc="radius of the belt reference line at nominal pressure"),
+    Key("belt_width", {L: 1}, positive=True, doc="width over which lateral bending shapes act"),
+    Key("pressurized_width", {L: 1}, positive=True, doc="effective width b of the inflation load p*b per length"),
+    Key("rim_radius", {L: 1}, positive=True, doc="radius of the rim flange tip"),
+    Key("rim_width", {L: 1}, positive=True, doc="distance between the rim flanges"),
+    Key("belt_inner_offset", {L: 1}, 0.0, min=0.0, doc="belt reference line to inner liner (rim contact gap)"),
+    # belt inertia and stiffness
+    Key("belt_mass_per_length", {M: 1, L: -1}, positive=True, doc="rhoA: belt and tread mass per length"),
+    Key("belt_rotary_inertia_per_length", {M: 1, L: 1}, positive=True,
+        doc="cross-section inertia about the circumferential axis per length (kg m^2/m), about rhoA b^2/12"),
+    Key("belt_extension_stiffness", {F: 1}, positive=True, doc="EA of the belt (nearly inextensible)"),
+    Key("belt_in_plane_bending_stiffness", {F: 1, L: 2}, min=0.0, doc="EI for bending in the wheel plane"),
+    Key("belt_out_of_plane_bending_stiffness", {F: 1, L: 2}, min=0.0, doc="EI for bending about the radial axis"),
+    Key("belt_torsion_stiffness", {F: 1, L: 2}, min=0.0, doc="GJ for twist about the circumferential axis"),
+    Key("belt_lateral_bending_stiffness", {F: 1, L: 1}, 0.0, min=0.0,
+        doc="cross-section bending stiffness across the width, per circumferential length"),
+    # sidewall (belt to rim), per circumferential length; stiffness = value + value_per_pressure * p
+    Key("sidewall_radial_stiffness", {F: 1, L: -2}, min=0.0),
+    Key("sidewall_radial_stiffness_per_pressure", {F: 1, L: -2, P: -1}, 0.0, min=0.0),
+    Key("sidewall_radial_progressivity", {F: 1, L: -4}, 0.0, min=0.0, doc="cubic term of the radial spring"),
+    Key("sidewall_tangential_stiffness", {F: 1, L: -2}, min=0.0),
+    Key("sidewall_tangential_stiffness_per_pressure", {F: 1, L: -2, P: -1}, 0.0, min=0.0),
+    Key("sidewall_lateral_stiffness", {F: 1, L: -2}, 0.0, min=0.0),
+    Key("sidewall_lateral_stiffness_per_pressure", {F: 1, L: -2, P: -1}, 0.0, min=0.0),
+    Key("sidewall_torsion_stiffness", {F: 1}, 0.0, min=0.0, doc="N m/rad per length, beside the radial edge springs"),
+    Key("sidewall_torsion_stiffness_per_pressure", {F: 1, P: -1}, 0.0, min=0.0),
+    Key("sidewall_radial_damping", {F: 1, T: 1, L: -2}, 0.0, min=0.0),
+    Key("sidewall_tangential_damping", {F: 1, T: 1, L: -2}, 0.0, min=0.0),
+    Key("sidewall_lateral_damping", {F: 1, T: 1, L: -2}, 0.0, min=0.0),
+    Key("sidewall_torsion_damping", {F: 1, T: 1}, 0.0, min=0.0),
+    # dynamic stiffening (Maxwell arms) and hysteresis (friction elements), per length
+    Key("radial_dynamic_stiffness", {F: 1, L: -2}, 0.0, min=0.0),
+    Key("tangential_dynamic_stiffness", {F: 1, L: -2}, 0.0, min=0.0),
+    Key("dynamic_stiffening_time_constant", {T: 1}, 1e-3, positive=True),
+    Key("radial_friction_stiffness", {F: 1, L: -2}, 0.0, min=0.0),
+    Key("radial_friction_force", {F: 1, L: -1}, 0.0, min=0.0),
+    Key("tangential_friction_stiffness", {F: 1, L: -2}, 0.0, min=0.0),
+    Key("tangential_friction_force", {F: 1, L: -1}, 0.0, min=0.0),
+    Key("friction_relaxation_time", {T: 1}, 1e-4, positive=True),
+    # rim to belt contact (misuse, run-flat), per length and flange
+    Key("rim_contact_stiffness", {F: 1, L: -2}, 0.0, min=0.0),
+    Key("rim_contact_progressivity", {F: 1, L: -4}, 0.0, min=0.0),
+    # pressure and rotation
+    Key("nominal_pressure", {P: 1}, min=0.0, doc="pressure at which belt_radius is the inflated radius"),
+    Key("centrifugal_tension_share", {}, 1.0, min=0.0, max=1.0,
+        doc="kappa: share of the belt's centrifugal load carried by hoop tension, the rest by the sidewalls"),
+    Key("gravity", {L: 1, T: -2}, 9.81, min=0.0),
+]
+
+NUMERICS_KEYS = [
+    Key("belt_segments", {}, 80, min=60, max=360, doc="number of belt segments"),
+    Key("shape_functions", {}, 0, min=0, max=7, doc="lateral bending shape functions per segment"),
+]
+
+OPERATING_KEYS = [
+    Key("inflation_pressure", {P: 1}, None, min=0.0, doc="cold inflation pressure (gauge)"),
+]
+
+
+def _field_names(keys):
+    return [k.name for k in keys]
+
+
+@dataclass(frozen=True)
+class StructureParameters:
+    """SI values of every key of :data:`STRUCTURE_KEYS`, :data:`NUMERICS_KEYS` and :data:`OPERATING_KEYS`."""
+    values: dict
+    source: str = "<defaults>"
+
+    def __getattr__(self, name):
+        try:
+            return self.__dict__["values"][name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def with_values(self, **changes) -> "StructureParameters":
+        new = dict(self.values)
+        for key, value in changes.items():
+            if key not in new:
+                raise ModelError(f"unknown structure parameter {key!r}")
+            new[key] = value
+        params = StructureParameters(new, self.source)
+        params.validate()
+        return params
+
+    @property
+    def segments(self) -> int:
+        return int(self.values["belt_segments"])
+
+    @property
+    def shapes(self) -> int:
+        return int(self.values["shape_functions"])
+
+    def validate(self, pf: tir.PropertyFile | None = None) -> None:
+        where = (lambda section, key: pf.where(section, key)) if pf else (lambda section, key: f"{self.source}: {key}")
+        for section, keys in (("FTCAS_STRUCTURE", STRUCTURE_KEYS), ("FTCAS_NUMERICS", NUMERICS_KEYS),
+                              ("OPERATING_CONDITIONS", OPERATING_KEYS)):
+            for k in keys:
+                v = self.values[k.name]
+                if not math.isfinite(v):
+                    raise ModelError(f"{where(section, k.name)}: not a finite number")
+                if k.positive and v <= 0:
+                    raise ModelError(f"{where(section, k.name)} = {v:g}: must be > 0 ({k.doc or k.name})")
+                if k.min is not None and v < k.min:
+                    raise ModelError(f"{where(section, k.name)} = {v:g}: must be >= {k.min:g}")
+                if k.max is not None and v > k.max:
+                    raise ModelError(f"{where(section, k.name)} = {v:g}: must be <= {k.max:g}")
+        for k in NUMERICS_KEYS:
+            if self.values[k.name] != int(self.values[k.name]):
+                raise ModelError(f"{where('FTCAS_NUMERICS', k.name)}: must be a whole number")
+        v = self.values
+        inner = v["belt_radius"] - v["belt_inner_offset"]
+        if inner <= v["rim_radius"]:
+            raise ModelError(f"{where('FTCAS_STRUCTURE', 'rim_radius')} = {v['rim_radius']:g} m: the rim flange must "
+                             f"lie inside the belt (belt_radius - belt_inner_offset = {inner:g} m)")
+        if v["rim_width"] > v["belt_width"]:
+            raise ModelError(f"{where('FTCAS_STRUCTURE', 'rim_width')} = {v['rim_width']:g} m: wider than "
+                             f"belt_width = {v['belt_width']:g} m")
+
+
+def read_structure(pf: tir.PropertyFile) -> StructureParameters:
+    scales = tir.unit_scales(pf)
+    values = {}
+    for section, keys in (("FTCAS_STRUCTURE", STRUCTURE_KEYS), ("FTCAS_NUMERICS", NUMERICS_KEYS),
+                          ("OPERATING_CONDITIONS", OPERATING_KEYS)):
+        if section not in pf.sections:
+            raise ModelError(f"{pf.path}: missing section [{section}]")
+        for k in keys:
+            raw = pf.number(section, k.name, k.default)
+            values[k.name] = tir.convert(raw, k.dimension, scales) if pf.has(section, k.name) else raw
+    params = StructureParameters(values, pf.path)
+    params.validate(pf)
+    return params
+
+
+def load(path: str | Path) -> tuple[StructureParameters, tir.PropertyFile]:
+    pf = tir.read(path)
+    return read_structure(pf), pf
