@@ -88,3 +88,112 @@ def spectrum_plot(freq, amplitude, lines_hz, title: str, path: str | Path, note:
     ax.grid(True, which="major", linewidth=0.3)
     ax.legend(loc="upper left", fontsize=8)
     return _save(fig, path)
+
+
+def _real_shape(values: np.ndarray) -> np.ndarray:
+    """Real part of a complex shape after turning its phase so that its largest entry is real."""
+    values = np.asarray(values, dtype=complex)
+    if not values.size:
+        return values.real
+    peak = values.flat[int(np.argmax(np.abs(values)))]
+    return (values * np.exp(-1j * np.angle(peak))).real if peak != 0 else values.real
+
+
+def _mode_panel(ax, mode, theta: np.ndarray, dof_names: list[str], belt_width: float, spokes: int = 16):
+    """One polar panel: the deformed belt (in plane) or a colour ring of the dominant displacement."""
+    from matplotlib.collections import LineCollection
+
+    col = {name: i for i, name in enumerate(dof_names)}
+    D = np.asarray(mode.shape)
+    ring = np.linspace(0.0, 2 * np.pi, 361)
+    ax.plot(ring, np.ones_like(ring), linestyle="--", linewidth=0.7, color="0.55")
+    closed = np.append(theta, theta[0] + 2 * np.pi)
+    if mode.label.startswith("lateral bending"):
+        k = mode.label.rsplit(" ", 1)[-1]
+        name = f"a{k}"
+        q, what = (D[:, col[name]], f"shape {name}") if name in col else (D[:, col["v"]], "lateral v")
+    elif mode.plane == "out":
+        q, what = (D[:, col["beta"]] * belt_width / 2, "twist β·b/2") if mode.label == "twist" else \
+            (D[:, col["v"]], "lateral v")
+    else:
+        q = None
+    if q is None:
+        # in plane: r = (R + w) e_r + u e_t (R = 1), largest displacement drawn at a quarter of the radius
+        uw = _real_shape(D[:, [col["u"], col["w"]]])
+        amp = float(np.max(np.hypot(uw[:, 0], uw[:, 1])))
+        s = 0.25 / amp if amp > 0 else 0.0
+        u, w = s * uw[:, 0], s * uw[:, 1]
+        angle, radius = theta + u, 1.0 + w        # linear: tangential u turns, radial w stretches
+        ax.plot(np.append(angle, angle[0] + 2 * np.pi), np.append(radius, radius[0]), linewidth=1.4,
+                color="tab:blue")
+        for i in np.linspace(0, theta.size, spokes, endpoint=False).astype(int):
+            ax.plot([theta[i], angle[i]], [1.0, radius[i]], linewidth=0.6, color="tab:orange")
+            ax.plot([angle[i]], [radius[i]], "o", markersize=1.8, color="tab:orange")
+    else:
+        values = _real_shape(q)
+        peak = float(np.max(np.abs(values)))
+        values = values / peak if peak > 0 else values
+        mid = 0.5 * (np.append(values, values[0])[:-1] + np.append(values, values[0])[1:])
+        segs = np.stack([np.column_stack([closed[:-1], np.ones(theta.size)]),
+                         np.column_stack([closed[1:], np.ones(theta.size)])], axis=1)
+        lines = LineCollection(segs, cmap="RdBu_r", linewidths=5.0, capstyle="butt")
+        lines.set_array(mid)
+        lines.set_clim(-1.0, 1.0)
+        ax.add_collection(lines)
+        ax.text(0.5, 0.5, what, transform=ax.transAxes, ha="center", va="center", fontsize=7, color="0.3")
+    ax.set_theta_direction(-1)      # e_r = (cos t, 0, -sin t): x to the right, z up
+    ax.set_ylim(0.0, 1.32)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.grid(False)
+    ax.spines["polar"].set_visible(False)
+
+
+def tire_modes_plot(modes, theta, dof_names: list[str], belt_width: float, title: str, path: str | Path,
+                    count: int = 12, columns: int = 4, max_damping: float = 0.5) -> Path:
+    """Grid of polar plots of the belt for the first ``count`` distinct mode shapes of ``tire_modes``.
+
+    In-plane modes: the reference belt dashed and the deformed belt (radial w and tangential u, the
+    largest displacement drawn at 25 % of the radius), with spokes from 16 nodes to show tangential
+    motion. Out-of-plane and lateral-bending modes: a colour ring of the lateral displacement v (the
+    edge displacement beta b/2 for twist, the shape coefficient a_k for lateral bending k), red
+    positive, blue negative. Shapes are the real part after turning the phase so the largest entry
+    is real; on a spinning rim a forward/backward pair sharing one shape gets one panel. Modes
+    damped more than ``max_damping`` (relaxation of the Maxwell and friction states, which turn
+    slightly oscillatory on a spinning rim) are left out.
+    """
+    theta = np.asarray(theta, dtype=float)
+    panels = []          # (mode, fixed frequencies seen from the axle)
+    overdamped = 0
+    for mode in modes:
+        if mode.damping_ratio > max_damping:
+            overdamped += 1
+            continue
+        if panels and mode.shape is panels[-1][0].shape:
+            panels[-1][1].append(mode.frequency_fixed_hz)
+            continue
+        if len(panels) == count:
+            break
+        panels.append((mode, [mode.frequency_fixed_hz]))
+    if not panels:
+        raise ValueError(f"no modes to plot (all {overdamped} damped more than {max_damping:g})")
+    rows = -(-len(panels) // columns)
+    cols = min(columns, len(panels))
+    fig = _figure(2.45 * cols, 2.6 * rows + 0.7)
+    for i, (mode, fixed) in enumerate(panels):
+        ax = fig.add_subplot(rows, cols, i + 1, projection="polar")
+        _mode_panel(ax, mode, theta, dof_names, belt_width)
+        extra = [f"x{mode.multiplicity}"] if mode.multiplicity > 1 else []
+        if mode.direction != "standing" or any(abs(f - mode.frequency_hz) > 1e-9 for f in fixed):
+            extra.append("axle " + " / ".join(f"{f:.1f}" for f in fixed) + " Hz")
+        if mode.direction != "standing" and len(fixed) == 1:
+            extra.append(mode.direction)
+        ax.set_title(f"f = {mode.frequency_hz:.1f} Hz, {mode.plane} n={mode.n} {mode.label}"
+                     + ("\n" + ", ".join(extra) if extra else ""), fontsize=7.5)
+    fig.suptitle(title, fontsize=10)
+    fig.supxlabel("in plane: belt at rest dashed, deformed belt blue (w, u scaled), spokes from 16 nodes; "
+                  "out of plane / lateral bending: displacement as colour (red +, blue -)"
+                  + (f"\n{overdamped} overdamped mode(s) (damping ratio > {max_damping:g}) not drawn" if overdamped
+                     else ""), fontsize=7.5,
+                  color="0.3")
+    return _save(fig, path)

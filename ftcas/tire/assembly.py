@@ -94,6 +94,11 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
     sys.connect(joints.port("node"), nodes.port("node"))
     sys.connect(joints.port("next"), nodes.port("node")[next_])
 
+    sys.output("kinetic_energy", nodes, "kinetic_energy_rim_frame")
+    sys.output("potential_energy", nodes, "frame_potential")
+    for arr in (sidewall, links, joints):
+        sys.output("potential_energy", arr, "potential_energy")
+    sys.output("sidewall_dissipation", sidewall, "dissipation")
     for out in HUB_OUTPUTS:
         for arr in rim_side:
             sys.output(out, arr, out)

@@ -150,6 +150,10 @@ class BeltNode(Component):
             e.apply(dof, -ca.dot(inertial, direction))
         e.output("kinetic_energy_rim_frame", 0.5 * m * ca.sumsqr(v[:3]) + 0.5 * inertia * v[3] ** 2
                  + 0.5 * m * ca.sumsqr(v[4:]))
+        # potential of the frame forces at constant spin (centrifugal, and the sidewalls' dead share):
+        # with it, kinetic + potential energies form the rim frame's conserved Jacobi integral
+        e.output("frame_potential", -0.5 * m * ca.sumsqr(ca.cross(w, r))
+                 - (1 - share) * m * ca.dot(ca.cross(w, ca.cross(w, r_ref)), r) + m * ca.dot(rim.acceleration - gravity, r))
         e.output("radial", q[2])
 
 
@@ -182,6 +186,8 @@ class Sidewall(Component):
                        + 0.5 * damp["lateral"] * node.v[1] ** 2 + 0.5 * damp["torsion"] * node.v[3] ** 2)
         apply_energy(e, node, energy, dissipation)
         add_hub_outputs(e, node, -ca.gradient(energy, q) - ca.gradient(dissipation, node.v), theta, radius)
+        e.output("potential_energy", energy)
+        e.output("dissipation", 2 * dissipation)
         e.output("deflection", 0.5 * (edges[0] + edges[1]))
 
 
@@ -315,6 +321,9 @@ class BeltLink(Component):
             half = 0.5 * load
             e.apply(port, ca.vertcat(ca.dot(half, e_t), 0, ca.dot(half, e_r), ca.SX.zeros(port.size - 3)))
         e.output("tension", ea * (length - rest_length) / rest_length)
+        # pressure potential -p b (area of the triangle centre, a, b): summed, -p b times the enclosed area
+        area = 0.5 * (ra[2] * rb[0] - ra[0] * rb[2])
+        e.output("potential_energy", energy - p * width_p * area)
 
 
 class BeltJoint(Component):
@@ -349,3 +358,4 @@ class BeltJoint(Component):
         for port in (prev, node, nxt):
             apply_energy(e, port, energy)
         e.output("bending_moment", ei_in * (angle - ref_angle) / ref_length)
+        e.output("potential_energy", energy)

@@ -1,0 +1,158 @@
+"""The belt structure against ring theory, the NAFEMS free ring and element closed forms."""
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from ftcas.errors import ModelError
+from ftcas.rigs.modes import equilibrium, find, tire_modes
+from ftcas.tire.model import Tire
+from helpers import ROOT
+
+RING = ROOT / "models" / "validation" / "ring_foundation.tir"
+NAFEMS = ROOT / "models" / "validation" / "free_ring_nafems.tir"
+PASSENGER = ROOT / "models" / "passenger_205_55R16.tir"
+
+# validation.md section 1: the tyre-like ring
+R, RHOA, EI, PB, CV, CW = 0.30, 3.7, 5.0, 33.0e3, 2.0e6, 3.65e5
+SIGMA0 = PB * R
+
+
+def ring_omega(n: int) -> float:
+    """Closed form, non-rotating, follower pressure (Gong 1993; Pacejka ch. 9)."""
+    k = n * n * (n * n - 1) ** 2 * EI / R ** 4 + n * n * (n * n - 1) * SIGMA0 / R ** 2 + n * n * CV + CW
+    return math.sqrt(k / (RHOA * (n * n + 1)))
+
+
+def huang_soedel(n: int, omega_spin: float, kappa: float):
+    """(S, G, X) of the rotating ring (Huang and Soedel 1987), rad/s."""
+    G = 2 * n * omega_spin / (n * n + 1)
+    X = n * omega_spin * (n * n - 1) / (n * n + 1)
+    S = math.sqrt(ring_omega(n) ** 2 + G ** 2
+                  + omega_spin ** 2 * (kappa * (n * n - 1) ** 2 - (n * n + 1)) / (n * n + 1))
+    return S, G, X
+
+
+@pytest.fixture(scope="module")
+def ring():
+    return Tire.from_file(RING)
+
+
+def test_closed_form_reference_values():
+    """The formula itself reproduces the published table (50.0, 90.0, ... 209.9 Hz)."""
+    table = [50.0, 90.0, 115.3, 135.0, 156.7, 181.6, 209.9]
+    for n, f in enumerate(table):
+        assert ring_omega(n) / (2 * math.pi) == pytest.approx(f, abs=0.06)
+
+
+def test_nafems_free_ring_within_one_percent():
+    modes = tire_modes(Tire.from_file(NAFEMS), fmax_hz=320)
+    for n, f_in, f_out in ((2, 53.38, 51.85), (3, 151.0, 148.8), (4, 289.5, 287.0)):
+        assert find(modes, "in", n, "bending").frequency_hz == pytest.approx(f_in, rel=0.01)
+        assert find(modes, "out", n, "bending").frequency_hz == pytest.approx(f_out, rel=0.01)
+
+
+def test_ring_on_foundation_in_plane_within_one_percent(ring):
+    modes = tire_modes(ring, fmax_hz=230)
+    labels = {0: "rotation", 1: "translation"}
+    for n in range(7):
+        mode = find(modes, "in", n, labels.get(n, "bending"))
+        assert mode.frequency_hz == pytest.approx(ring_omega(n) / (2 * math.pi), rel=0.01)
+        assert mode.multiplicity == (1 if n == 0 else 2)
+
+
+def test_rotating_ring_split_in_the_fixed_frame(ring):
+    speed, kappa = 30.0, ring.params.centrifugal_tension_share
+    spin = speed / R
+    modes = tire_modes(ring, speed=speed, fmax_hz=330)
+    for n in range(2, 6):
+        S, G, X = huang_soedel(n, spin, kappa)
+        fwd = find(modes, "in", n, "bending", "forward")
+        bwd = find(modes, "in", n, "bending", "backward")
+        assert fwd.frequency_fixed_hz == pytest.approx((S + X) / (2 * math.pi), rel=0.02)
+        assert bwd.frequency_fixed_hz == pytest.approx((S - X) / (2 * math.pi), rel=0.02)
+        assert fwd.frequency_hz == pytest.approx((S - G) / (2 * math.pi), rel=0.02)     # rim frame
+        assert bwd.frequency_hz == pytest.approx((S + G) / (2 * math.pi), rel=0.02)
+    # n = 1: split by +-Omega in the rim frame, none from the axle
+    pair = [m for m in modes if m.plane == "in" and m.n == 1 and m.label == "translation"]
+    assert len(pair) == 2
+    assert abs(pair[0].frequency_hz - pair[1].frequency_hz) == pytest.approx(2 * spin / (2 * math.pi), rel=0.02)
+    assert pair[0].frequency_fixed_hz == pytest.approx(pair[1].frequency_fixed_hz, rel=2e-3)
+
+
+def test_standing_wave_critical_speed(ring):
+    kappa = ring.params.centrifugal_tension_share
+
+    def closed(n):
+        return ring_omega(n) * math.sqrt(n * n + 1) / ((n * n - 1) * math.sqrt(1 - kappa)) * R
+
+    n_star = min(range(2, 12), key=closed)
+    v_closed = closed(n_star)
+    assert v_closed == pytest.approx(67.0, rel=0.03)       # validation.md: about 67 m/s at kappa = 0
+
+    def backward_fixed(speed):
+        mode = find(tire_modes(ring, speed=speed, fmax_hz=400), "in", n_star, "bending", "backward")
+        return mode.frequency_hz - n_star * speed / R / (2 * math.pi)    # S - X, signed
+
+    v_model = brentq(backward_fixed, 0.85 * v_closed, 1.15 * v_closed, xtol=0.05)
+    assert v_model == pytest.approx(v_closed, rel=0.03)
+
+
+def test_modes_converge_with_segments():
+    """Every mode of the default tire below 200 Hz moves less than 1 % from 120 to 240 segments."""
+    coarse = tire_modes(Tire.from_file(PASSENGER, segments=120), fmax_hz=200)
+    fine = tire_modes(Tire.from_file(PASSENGER, segments=240), fmax_hz=215)
+    assert len(coarse) >= 12
+    for mode in coarse:
+        match = [m for m in fine if (m.plane, m.n, m.label) == (mode.plane, mode.n, mode.label)]
+        assert match, f"no match for {mode.label} n={mode.n} at 240 segments"
+        best = min(match, key=lambda m: abs(m.frequency_hz - mode.frequency_hz))
+        assert best.frequency_hz == pytest.approx(mode.frequency_hz, rel=0.01), mode
+
+
+def _jacobi_integral(inst, names):
+    _, g = inst.outputs()
+    return g[names.index("kinetic_energy")] + g[names.index("potential_energy")]
+
+
+@pytest.mark.parametrize("speed", [0.0, 20.0])
+def test_free_spinning_undamped_belt_keeps_its_energy(ring, speed):
+    """No damping, no hysteresis: the rim frame's Jacobi integral (energy at speed 0) is kept."""
+    inst = equilibrium(ring, speed=speed)
+    names = ring.flat.global_output_names
+    inst.initialize()
+    h_eq = _jacobi_integral(inst, names)
+    x = inst.x.copy()
+    idx = ring.belt_dofs
+    x[idx[:, 2]] += 5e-4 * np.cos(2 * ring.theta)            # an inextensional n = 2 shape
+    x[idx[:, 0]] -= 2.5e-4 * np.sin(2 * ring.theta)
+    x[idx[:, 1]] += 3e-4 * np.cos(3 * ring.theta)
+    inst.reset(x=x, u=inst.inputs)
+    inst.initialize()
+    h0 = _jacobi_integral(inst, names)
+    res = inst.simulate(3000, 1e-4, record_x=False, record_outputs="global")
+    energy = res.g[:, names.index("kinetic_energy")] + res.g[:, names.index("potential_energy")]
+    assert np.max(np.abs(energy - h0)) / (h0 - h_eq) < 1e-4
+
+
+def test_damped_belt_never_gains_energy():
+    tire = Tire.from_file(PASSENGER, segments=60, shapes=2)
+    p = tire.params.with_values(radial_friction_force=0.0, tangential_friction_force=0.0,
+                                radial_dynamic_stiffness=0.0, tangential_dynamic_stiffness=0.0, gravity=0.0)
+    tire = Tire(p, name="damped")
+    inst = equilibrium(tire)
+    names = tire.flat.global_output_names
+    x = inst.x.copy()
+    x[tire.belt_dofs[:, 2]] += 1e-3 * np.cos(2 * tire.theta)      # inextensional n = 2
+    x[tire.belt_dofs[:, 0]] -= 0.5e-3 * np.sin(2 * tire.theta)
+    x[tire.belt_dofs[:, 1]] += 1e-3 * np.cos(tire.theta)
+    inst.reset(x=x, u=inst.inputs)
+    inst.initialize()
+    res = inst.simulate(2000, 2e-4, record_x=False, record_outputs="global")
+    energy = res.g[:, names.index("kinetic_energy")] + res.g[:, names.index("potential_energy")]
+    _, g = equilibrium(tire).outputs()
+    e_eq = g[names.index("kinetic_energy")] + g[names.index("potential_energy")]
+    oscillation = energy - e_eq
+    assert np.all(np.diff(oscillation) <= 1e-6 * oscillation[0])
+    assert oscillation[-1] < 0.1 * oscillation[0]           # and it does dissipate
