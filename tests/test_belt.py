@@ -156,3 +156,53 @@ def test_damped_belt_never_gains_energy():
     oscillation = energy - e_eq
     assert np.all(np.diff(oscillation) <= 1e-6 * oscillation[0])
     assert oscillation[-1] < 0.1 * oscillation[0]           # and it does dissipate
+
+
+def _belt_positions(tire, x):
+    idx = tire.belt_dofs
+    th = tire.theta
+    e_r = np.stack([np.cos(th), 0 * th, -np.sin(th)], 1)
+    e_t = np.stack([-np.sin(th), 0 * th, -np.cos(th)], 1)
+    e_y = np.array([0.0, 1.0, 0.0])
+    u, v, w = x[idx[:, 0]], x[idx[:, 1]], x[idx[:, 2]]
+    return (tire.radius + w)[:, None] * e_r + u[:, None] * e_t + v[:, None] * e_y, (e_t, e_y, e_r)
+
+
+def test_free_rim_moves_the_whole_tire_by_its_momentum():
+    """A hub load on a free rim accelerates the centre of mass of rim + belt at F / (m_rim + m_belt)."""
+    p = Tire.from_file(PASSENGER, segments=60, shapes=0).params.with_values(gravity=0.0)
+    tire = Tire(p, name="free_rim", free_rim=True)
+    inst = tire.instance(hub_load_z=500.0)
+    inst.initialize()
+    f = tire.flat
+    m_belt = p.belt_mass_per_length * 2 * math.pi * p.belt_radius
+    res = inst.simulate(400, 2.5e-4)
+    z_rim = res.x[:, f.var_index("rim", "z", 0)]
+    belt_z = np.array([_belt_positions(tire, x)[0][:, 2].mean() for x in res.x])    # rim frame, spin stays 0
+    z_cm = (p.rim_mass * z_rim + m_belt * (z_rim + belt_z)) / (p.rim_mass + m_belt)
+    expected = 0.5 * 500.0 / (p.rim_mass + m_belt) * res.t ** 2
+    np.testing.assert_allclose(z_cm, expected, rtol=1e-6, atol=1e-12)
+    assert np.ptp(z_rim - expected) > 1e-7          # the rim itself rattles on the sidewalls
+
+
+def test_free_rim_spins_up_under_a_drive_torque():
+    """Angular momentum of rim + belt about the axle grows as T t."""
+    p = Tire.from_file(PASSENGER, segments=60, shapes=0).params.with_values(gravity=0.0)
+    tire = Tire(p, name="free_rim", free_rim=True)
+    torque = 40.0
+    inst = tire.instance(drive_torque=torque)
+    inst.initialize()
+    f = tire.flat
+    m_node = p.belt_mass_per_length * 2 * math.pi * p.belt_radius / p.segments
+    for k in range(400):
+        inst.step(2.5e-4)
+        if k in (99, 199, 399):
+            x, v = inst.x, inst.v
+            r, (e_t, e_y, e_r) = _belt_positions(tire, x)
+            idx = tire.belt_dofs
+            rdot = v[idx[:, 0]][:, None] * e_t + v[idx[:, 1]][:, None] * e_y + v[idx[:, 2]][:, None] * e_r
+            omega = v[f.var_index("rim", "spin", 0)]
+            v_abs = rdot + np.cross(np.array([0.0, omega, 0.0]), r)
+            L = p.rim_spin_inertia * omega + m_node * np.cross(r, v_abs)[:, 1].sum()
+            # (Newmark keeps linear momentum exactly, angular momentum of the rotating frame to O(h^2))
+            assert L == pytest.approx(torque * inst.time, rel=1e-5)

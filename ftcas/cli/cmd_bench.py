@@ -1,7 +1,9 @@
-"""``ftcas bench compile|step``: figures of the code-generation pipeline (no pass/fail).
+"""``ftcas bench compile|step|belt``: figures of the code-generation pipeline (no pass/fail).
 
-Both measure the ring of masses in ``models/examples/ring_of_masses.py``, the prototype of the
-belt: one kernel per element type, so the generated C should not grow with the segment count.
+``compile`` and ``step`` measure the ring of masses in ``models/examples/ring_of_masses.py``, the
+prototype of the belt: one kernel per element type, so the generated C should not grow with the
+segment count. ``belt`` measures a tire (``.tir``): the compiled residual + Jacobian assembly and
+the implicit step on a rim spinning at 60 km/h.
 """
 from __future__ import annotations
 
@@ -11,15 +13,18 @@ import tempfile
 import time
 from contextlib import contextmanager
 
-from .common import add_json_flag, example_path, int_list, load_model, positive_int, print_json, \
+from .common import REPO_ROOT, add_json_flag, example_path, int_list, load_model, positive_int, print_json, \
     stderr_console, stdout_console
 
-HELP = "benchmark code generation and the compiled step (prints figures)"
+HELP = "benchmark code generation, the compiled step and the tire belt (prints figures)"
 MODEL = "ring_of_masses"
+BELT_H = 2e-4               # s
+BELT_SPEED = 60 / 3.6       # m/s: the rim spins at BELT_SPEED / belt_radius
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("bench", help=HELP, description=HELP + f"; model: models/examples/{MODEL}.py.")
+    p = subparsers.add_parser("bench", help=HELP, description=HELP + f"; model of compile and step: "
+                              f"models/examples/{MODEL}.py, of belt: a tire property file.")
     sub = p.add_subparsers(dest="bench", metavar="BENCH", title="benchmarks", required=True)
 
     c = sub.add_parser("compile", help="flatten, C generation and compile time versus the segment count",
@@ -41,6 +46,21 @@ def register(subparsers) -> None:
     s.add_argument("--repeat", type=positive_int, default=3, metavar="R", help="runs per count, best kept (default 3)")
     add_json_flag(s)
     s.set_defaults(run=run_step)
+
+    from .cmd_modes import DEFAULT_TIRE, add_discretisation_flags
+    b = sub.add_parser("belt", help="residual + Jacobian assembly and implicit step of a tire on a spinning rim",
+                       description="Cost of a tire's compiled code: (a) one residual + Jacobian assembly "
+                                   "(Instance.evaluate, best of several batches; also the residual alone), "
+                                   f"(b) implicit steps of h = {BELT_H:g} s on a rim spinning at "
+                                   f"{BELT_SPEED * 3.6:.0f} km/h from the steady state (no recording): us per "
+                                   "step, Newton iterations per step and the real-time factor (wall / simulated "
+                                   "time). Also the model size and LU fill.")
+    b.add_argument("--model", metavar="PATH", default=str(DEFAULT_TIRE),
+                   help=f"tire property file (default {DEFAULT_TIRE.relative_to(REPO_ROOT)})")
+    add_discretisation_flags(b)
+    b.add_argument("--steps", type=positive_int, default=500, metavar="N", help="steps of the run (default 500)")
+    add_json_flag(b)
+    b.set_defaults(run=run_belt)
 
 
 @contextmanager
@@ -160,4 +180,91 @@ def run_step(args: argparse.Namespace) -> int:
                       f"{r['us_per_step']:.2f}", f"{r['us_per_step'] / r['unknowns']:.3f}",
                       f"{r['newton_per_step']:.2f}")
     stdout_console().print(table)
+    return 0
+
+
+# -- belt -------------------------------------------------------------------------------------
+def _per_call(fn, budget_s: float = 0.25, batches: int = 5) -> float:
+    """Seconds per call of ``fn()``: best of ``batches`` batches of about ``budget_s`` each."""
+    fn()                                       # warm up (first-touch of the work memory)
+    start = time.perf_counter()
+    calls = 0
+    while time.perf_counter() - start < 0.05:
+        fn()
+        calls += 1
+    per = (time.perf_counter() - start) / calls
+    reps = max(1, int(budget_s / per))
+    best = float("inf")
+    for _ in range(batches):
+        start = time.perf_counter()
+        for _ in range(reps):
+            fn()
+        best = min(best, (time.perf_counter() - start) / reps)
+    return best
+
+
+def run_belt(args: argparse.Namespace) -> int:
+    from ftcas.rigs.modes import equilibrium
+
+    from .cmd_modes import load_tire
+
+    err = stderr_console()
+    tire = load_tire(args.model, args.segments, args.shapes)
+    flat = tire.flat
+    p = tire.params
+    err.print(f"[dim]bench belt: {tire.name}, {p.segments} segments, {p.shapes} shapes, {flat.nx} unknowns[/dim]")
+    start = time.perf_counter()
+    compiled = tire.compiled                   # generate and compile (or take from the cache)
+    compile_s = time.perf_counter() - start
+
+    # (a) residual + Jacobian assembly at the steady state on the spinning rim
+    inst = equilibrium(tire, speed=BELT_SPEED)
+    inst.initialize()
+    x, v, acc, modes, u, t = inst.x, inst.v, inst.acc[: flat.nq], inst.modes, inst.inputs, inst.time
+    err.print("[dim]bench belt: residual + Jacobian assembly[/dim]")
+    rj = _per_call(lambda: inst.evaluate(x, v, a=acc, u=u, modes=modes, t=t, jacobian=True))
+    r_only = _per_call(lambda: inst.evaluate(x, v, a=acc, u=u, modes=modes, t=t, jacobian=False))
+
+    # (b) implicit steps from the same state
+    err.print(f"[dim]bench belt: {args.steps} steps of {BELT_H:g} s at {BELT_SPEED * 3.6:.0f} km/h[/dim]")
+    before = inst.stats()
+    start = time.perf_counter()
+    inst.simulate(args.steps, BELT_H, record_x=False, record_outputs=False)
+    wall = time.perf_counter() - start
+    after = inst.stats()
+    steps = after["steps"] - before["steps"]
+    newton = (after["newton_iterations"] - before["newton_iterations"]) / max(steps, 1)
+    out = {
+        "model": str(args.model), "segments": p.segments, "shapes": p.shapes, "unknowns": flat.nx,
+        "jacobian_nnz": flat.jac_nnz, "lu_nnz": flat.lu.nnz_lu, "lu_flops": flat.lu.flops(),
+        "residual_jacobian_us": 1e6 * rj, "residual_us": 1e6 * r_only,
+        "step_us": 1e6 * wall / args.steps, "newton_per_step": newton, "rtf": wall / (args.steps * BELT_H),
+        "steps": args.steps, "h": BELT_H, "speed_mps": BELT_SPEED, "compile_s": compile_s,
+        "cached": compiled.cached, "machine": _machine(),
+    }
+    if args.json:
+        print_json(out)
+        return 0
+    from rich.table import Table
+    table = Table(title=f"ftcas bench belt: {tire.name} ({args.model})", title_justify="left", show_header=False)
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    rows = [
+        ("segments x dofs per node", f"{p.segments} x {4 + p.shapes} ({p.shapes} shapes)"),
+        ("unknowns", f"{flat.nx}"),
+        ("Jacobian non-zeros", f"{flat.jac_nnz:,}"),
+        ("LU non-zeros (fill)", f"{flat.lu.nnz_lu:,} ({flat.lu.nnz_lu / flat.jac_nnz:.2f} x nnz)"),
+        ("LU multiply-adds", f"{flat.lu.flops():,}"),
+        ("residual + Jacobian, us / call", f"{out['residual_jacobian_us']:.1f}"),
+        ("residual only, us / call", f"{out['residual_us']:.1f}"),
+        (f"implicit step (h = {BELT_H:g} s, {BELT_SPEED * 3.6:.0f} km/h), us / step", f"{out['step_us']:.1f}"),
+        ("Newton iterations / step", f"{newton:.2f}"),
+        ("real-time factor (wall / simulated time)", f"{out['rtf']:.3g}"),
+    ]
+    for name, value in rows:
+        table.add_row(name, value)
+    con = stdout_console()
+    con.print(table)
+    con.print(f"  assembly timed through Instance.evaluate (includes the ctypes call); step: one run of {args.steps} "
+              "steps from the steady state on the spinning rim, no recording", style="dim")
     return 0

@@ -106,8 +106,7 @@ def run(args: argparse.Namespace) -> int:
     err = stderr_console()
     pressure = None if args.pressure is None else args.pressure * BAR
     p = tire.params
-    err.print(f"[dim]modes: {tire.name}, {p.segments} segments x {4 + p.shapes} dofs, "
-              f"{tire.flat.nx} unknowns, speed {args.speed:g} m/s[/dim]")
+    err.print(f"[dim]modes: {tire.name}, {tire.flat.nx} unknowns, {args.speed:g} m/s[/dim]")
     modes = tire_modes(tire, speed=args.speed, fmax_hz=args.fmax, pressure=pressure)
     if args.plot:
         from .plots import tire_modes_plot
@@ -115,7 +114,8 @@ def run(args: argparse.Namespace) -> int:
         title = (f"{tire.name}: {p.segments} segments, {p.shapes} shapes, {bar:.3g} bar, "
                  f"speed {args.speed:g} m/s")
         try:
-            path = tire_modes_plot(modes, tire.theta, tire.dof_names, p.belt_width, title, args.plot)
+            path = tire_modes_plot(modes, tire.theta, tire.dof_names, p.belt_width, title, args.plot,
+                                   rim_ratio=p.rim_radius / p.belt_radius)
         except ValueError as exc:
             raise RunFailed(f"{args.plot}: {exc}", hint="raise --fmax") from exc
         err.print(f"wrote {path}")
@@ -133,8 +133,9 @@ def print_table(tire, args, pressure, modes) -> None:
     bar = (p.inflation_pressure if pressure is None else pressure) / BAR
     omega = args.speed / tire.radius
     con = stdout_console()
-    con.print(f"[bold]{tire.name}[/bold]  ({args.model}): {p.segments} segments, {p.shapes} shapes, "
-              f"{tire.flat.nx} unknowns; {bar:.4g} bar; speed {args.speed:g} m/s = rim spin {omega:.4g} rad/s")
+    con.print(f"[bold]{tire.name}[/bold]  ({args.model})")
+    con.print(f"{p.segments} segments, {p.shapes} shapes, {tire.flat.nx} unknowns; {bar:.4g} bar; "
+              f"speed {args.speed:g} m/s = rim spin {omega:.4g} rad/s")
     table = Table(title=f"modes up to {args.fmax:g} Hz (rim frame)", title_justify="left")
     for col, right in (("f rim (Hz)", True), ("f fixed (Hz)", True), ("damping ratio", True), ("plane", False),
                        ("n", True), ("label", False), ("direction", False), ("mult.", True)):

@@ -99,7 +99,8 @@ def _real_shape(values: np.ndarray) -> np.ndarray:
     return (values * np.exp(-1j * np.angle(peak))).real if peak != 0 else values.real
 
 
-def _mode_panel(ax, mode, theta: np.ndarray, dof_names: list[str], belt_width: float, spokes: int = 16):
+def _mode_panel(ax, mode, theta: np.ndarray, dof_names: list[str], belt_width: float, rim_ratio: float,
+                spokes: int = 16):
     """One polar panel: the deformed belt (in plane) or a colour ring of the dominant displacement."""
     from matplotlib.collections import LineCollection
 
@@ -126,8 +127,10 @@ def _mode_panel(ax, mode, theta: np.ndarray, dof_names: list[str], belt_width: f
         angle, radius = theta + u, 1.0 + w        # linear: tangential u turns, radial w stretches
         ax.plot(np.append(angle, angle[0] + 2 * np.pi), np.append(radius, radius[0]), linewidth=1.4,
                 color="tab:blue")
+        # sidewall spokes from the rim (fixed) to every few belt nodes: rotation and shear show as tilt
+        ax.plot(ring, np.full_like(ring, rim_ratio), linewidth=0.8, color="0.45")
         for i in np.linspace(0, theta.size, spokes, endpoint=False).astype(int):
-            ax.plot([theta[i], angle[i]], [1.0, radius[i]], linewidth=0.6, color="tab:orange")
+            ax.plot([theta[i], angle[i]], [rim_ratio, radius[i]], linewidth=0.6, color="tab:orange")
             ax.plot([angle[i]], [radius[i]], "o", markersize=1.8, color="tab:orange")
     else:
         values = _real_shape(q)
@@ -150,12 +153,12 @@ def _mode_panel(ax, mode, theta: np.ndarray, dof_names: list[str], belt_width: f
 
 
 def tire_modes_plot(modes, theta, dof_names: list[str], belt_width: float, title: str, path: str | Path,
-                    count: int = 12, columns: int = 4, max_damping: float = 0.5) -> Path:
+                    rim_ratio: float = 0.6, count: int = 12, columns: int = 4, max_damping: float = 0.5) -> Path:
     """Grid of polar plots of the belt for the first ``count`` distinct mode shapes of ``tire_modes``.
 
     In-plane modes: the reference belt dashed and the deformed belt (radial w and tangential u, the
-    largest displacement drawn at 25 % of the radius), with spokes from 16 nodes to show tangential
-    motion. Out-of-plane and lateral-bending modes: a colour ring of the lateral displacement v (the
+    largest displacement drawn at 25 % of the radius), the rim (``rim_ratio`` of the belt radius)
+    and sidewall spokes from it to 16 belt nodes, which show tangential motion. Out-of-plane and lateral-bending modes: a colour ring of the lateral displacement v (the
     edge displacement beta b/2 for twist, the shape coefficient a_k for lateral bending k), red
     positive, blue negative. Shapes are the real part after turning the phase so the largest entry
     is real; on a spinning rim a forward/backward pair sharing one shape gets one panel. Modes
@@ -182,7 +185,7 @@ def tire_modes_plot(modes, theta, dof_names: list[str], belt_width: float, title
     fig = _figure(2.45 * cols, 2.6 * rows + 0.7)
     for i, (mode, fixed) in enumerate(panels):
         ax = fig.add_subplot(rows, cols, i + 1, projection="polar")
-        _mode_panel(ax, mode, theta, dof_names, belt_width)
+        _mode_panel(ax, mode, theta, dof_names, belt_width, float(np.clip(rim_ratio, 0.3, 0.8)))
         extra = [f"x{mode.multiplicity}"] if mode.multiplicity > 1 else []
         if mode.direction != "standing" or any(abs(f - mode.frequency_hz) > 1e-9 for f in fixed):
             extra.append("axle " + " / ".join(f"{f:.1f}" for f in fixed) + " Hz")
@@ -191,7 +194,7 @@ def tire_modes_plot(modes, theta, dof_names: list[str], belt_width: float, title
         ax.set_title(f"f = {mode.frequency_hz:.1f} Hz, {mode.plane} n={mode.n} {mode.label}"
                      + ("\n" + ", ".join(extra) if extra else ""), fontsize=7.5)
     fig.suptitle(title, fontsize=10)
-    fig.supxlabel("in plane: belt at rest dashed, deformed belt blue (w, u scaled), spokes from 16 nodes; "
+    fig.supxlabel("in plane: belt at rest dashed, deformed belt blue (w, u scaled), rim grey with spokes to 16 nodes; "
                   "out of plane / lateral bending: displacement as colour (red +, blue -)"
                   + (f"\n{overdamped} overdamped mode(s) (damping ratio > {max_damping:g}) not drawn" if overdamped
                      else ""), fontsize=7.5,

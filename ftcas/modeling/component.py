@@ -159,6 +159,8 @@ class ElementBuilder:
         # (target key, expression): target key is ("var", name) or ("port", name, index)
         self.contributions: list[tuple[tuple, ca.SX]] = []
         self.mass_terms: list[tuple[list[tuple], ca.SX]] = []
+        #: helpers that build shared sub-expressions once per element (e.g. the rim frame) keep them here
+        self.shared: dict[str, object] = {}
 
     # -- declarations -------------------------------------------------------------------
     def _fresh(self, name: str, table: dict, what: str) -> None:

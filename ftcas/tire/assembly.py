@@ -9,6 +9,7 @@ from ..modeling.system import System
 from .belt import (BeltJoint, BeltLink, BeltNode, RimContact, Sidewall, SidewallFriction, SidewallMaxwell,
                    node_position)
 from .parameters import StructureParameters
+from .rim import FreeRim
 
 HUB_OUTPUTS = [f"hub_{kind}_{axis}" for kind in ("force", "moment") for axis in "xyz"]
 
@@ -24,22 +25,24 @@ def reference_geometry(radius: float, segments: int) -> dict:
     return {"theta": theta, "arc": 2 * math.pi * radius / segments, "chord": chord, "joint_angle": angle}
 
 
-def build_structure(params: StructureParameters, name: str = "tire", system: System | None = None) -> System:
-    """The belt, sidewalls, dynamic stiffening, hysteresis and rim contact, on a rim moved by inputs."""
+def build_structure(params: StructureParameters, name: str = "tire", system: System | None = None,
+                    free_rim: bool = False) -> System:
+    """The belt, sidewalls, dynamic stiffening, hysteresis and rim contact, on a rim moved by inputs
+    or, with ``free_rim``, on a rim body with its own mass and inertia under applied hub loads."""
     v = params.values
     n, x = params.segments, params.shapes
     R, width = v["belt_radius"], v["belt_width"]
     geo = reference_geometry(R, n)
     theta, arc, chord = geo["theta"], geo["arc"], geo["chord"]
     sys = system or System(name)
-    opts = {"shapes": x}
+    opts = {"shapes": x, "free_rim": free_rim}
     nodes = sys.add("belt", BeltNode(**opts), count=n, mass=v["belt_mass_per_length"] * arc,
                     rotary_inertia=v["belt_rotary_inertia_per_length"] * arc, theta=theta, radius=R,
                     centrifugal_tension_share=v["centrifugal_tension_share"], gravity=v["gravity"])
     next_ = np.roll(np.arange(n), -1)
     prev_ = np.roll(np.arange(n), 1)
 
-    sidewall = sys.add("sidewall", Sidewall(shapes=x, belt_width=width), count=n, theta=theta, radius=R, length=arc,
+    sidewall = sys.add("sidewall", Sidewall(belt_width=width, **opts), count=n, theta=theta, radius=R, length=arc,
                        radial_stiffness=v["sidewall_radial_stiffness"],
                        radial_stiffness_per_pressure=v["sidewall_radial_stiffness_per_pressure"],
                        radial_progressivity=v["sidewall_radial_progressivity"],
@@ -69,7 +72,7 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
         sys.connect(friction.port("node"), nodes.port("node"))
         rim_side.append(friction)
     if v["rim_contact_stiffness"] > 0:
-        contact = sys.add("rim_contact", RimContact(shapes=x, belt_width=width, rim_width=v["rim_width"]), count=n,
+        contact = sys.add("rim_contact", RimContact(belt_width=width, rim_width=v["rim_width"], **opts), count=n,
                           theta=theta, radius=R, length=arc, rim_radius=v["rim_radius"],
                           inner_offset=v["belt_inner_offset"], stiffness=v["rim_contact_stiffness"],
                           progressivity=v["rim_contact_progressivity"])
@@ -79,7 +82,7 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
 
     # the inflated shape at nominal pressure is the reference: the chords are pre-stretched to carry it
     tension0 = v["nominal_pressure"] * v["pressurized_width"] * R * math.cos(math.pi / n)
-    links = sys.add("link", BeltLink(**opts), count=n, theta_a=theta, theta_b=theta[next_] + 2 * math.pi * (next_ == 0),
+    links = sys.add("link", BeltLink(shapes=x), count=n, theta_a=theta, theta_b=theta[next_] + 2 * math.pi * (next_ == 0),
                     radius=R, reference_length=chord, rest_length=chord / (1 + tension0 / v["belt_extension_stiffness"]),
                     extension_stiffness=v["belt_extension_stiffness"], torsion_stiffness=v["belt_torsion_stiffness"],
                     pressurized_width=v["pressurized_width"])
@@ -94,6 +97,12 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
     sys.connect(joints.port("node"), nodes.port("node"))
     sys.connect(joints.port("next"), nodes.port("node")[next_])
 
+    if free_rim:
+        rim = sys.add("rim", FreeRim(), mass=v["rim_mass"], spin_inertia=v["rim_spin_inertia"], gravity=v["gravity"])
+        for arr in [nodes] + rim_side:
+            sys.connect(arr.port("rim"), rim.port("rim")[np.zeros(arr.count, dtype=int)])
+        for out in ("x", "y", "z", "spin", "spin_rate"):
+            sys.output(f"rim_{out}", rim, out)
     sys.output("kinetic_energy", nodes, "kinetic_energy_rim_frame")
     sys.output("potential_energy", nodes, "frame_potential")
     for arr in (sidewall, links, joints):

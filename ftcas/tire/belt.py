@@ -43,6 +43,18 @@ from .rim import rim_frame
 BASE_DOFS = ("u", "v", "w", "beta")
 
 
+class BeltComponent(Component):
+    """Options shared by the belt's components: ``shapes`` (lateral bending shapes), ``free_rim``."""
+
+    @property
+    def shapes(self) -> int:
+        return self.options.get("shapes", 0)
+
+    @property
+    def free_rim(self) -> bool:
+        return bool(self.options.get("free_rim", False))
+
+
 def dof_names(shapes: int) -> list[str]:
     return list(BASE_DOFS) + [f"a{k + 1}" for k in range(shapes)]
 
@@ -118,7 +130,7 @@ def rate(expr, port):
     return ca.jtimes(expr, port.q, port.v)
 
 
-class BeltNode(Component):
+class BeltNode(BeltComponent):
     """The masses of one belt segment, and the inertial forces of the rotating, moving rim frame."""
 
     def define(self, e: ElementBuilder) -> None:
@@ -133,7 +145,7 @@ class BeltNode(Component):
                 e.dof("beta", mass=inertia, nominal=1e-2, unit="rad")]
         dofs += [e.dof(f"a{k + 1}", mass=m, nominal=1e-3) for k in range(shapes)]
         e.expose("node", *dofs)
-        rim = rim_frame(e)
+        rim = rim_frame(e, self.free_rim)
         q = ca.vertcat(*[d.q for d in dofs])
         v = ca.vertcat(*[d.v for d in dofs])
         e_t, e_y, e_r = basis(theta)
@@ -157,7 +169,7 @@ class BeltNode(Component):
         e.output("radial", q[2])
 
 
-class Sidewall(Component):
+class Sidewall(BeltComponent):
     """Belt-to-rim springs and dampers of one segment (stiffness per length times segment length)."""
 
     def define(self, e: ElementBuilder) -> None:
@@ -185,31 +197,34 @@ class Sidewall(Component):
         dissipation = (0.25 * damp["radial"] * (rates[0] ** 2 + rates[1] ** 2) + 0.5 * damp["tangential"] * rates[2] ** 2
                        + 0.5 * damp["lateral"] * node.v[1] ** 2 + 0.5 * damp["torsion"] * node.v[3] ** 2)
         apply_energy(e, node, energy, dissipation)
-        add_hub_outputs(e, node, -ca.gradient(energy, q) - ca.gradient(dissipation, node.v), theta, radius)
+        add_hub_outputs(e, node, -ca.gradient(energy, q) - ca.gradient(dissipation, node.v), theta, radius,
+                        self.free_rim)
         e.output("potential_energy", energy)
         e.output("dissipation", 2 * dissipation)
         e.output("deflection", 0.5 * (edges[0] + edges[1]))
 
 
-def add_hub_outputs(e: ElementBuilder, node, generalized_force, theta, radius) -> None:
+def add_hub_outputs(e: ElementBuilder, node, generalized_force, theta, radius, free_rim: bool = False) -> None:
     """Force and moment this element exerts on the rim (global frame, at the rim centre).
 
     The element's energy depends on the belt only through its rim-frame position, so the rim takes
-    the opposite of the force on the belt node and its moment about the centre (Noether).
+    the opposite of the force on the belt node and its moment about the centre (Noether). A free
+    rim receives them as forces on its dofs.
     """
-    rim = rim_frame(e)
+    rim = rim_frame(e, free_rim)
     e_t, e_y, e_r = basis(theta)
     q = generalized_force
     force_on_belt = q[0] * e_t + q[1] * e_y + q[2] * e_r
     r = node_position(node.q, theta, radius)
     moment_on_belt = ca.cross(r, force_on_belt) + q[3] * e_t
     f_rim, m_rim = rim.to_global(-force_on_belt), rim.to_global(-moment_on_belt)
+    rim.apply_reaction(e, f_rim, -moment_on_belt)
     for i, axis in enumerate("xyz"):
         e.output(f"hub_force_{axis}", f_rim[i])
         e.output(f"hub_moment_{axis}", m_rim[i])
 
 
-class SidewallMaxwell(Component):
+class SidewallMaxwell(BeltComponent):
     """Radial and tangential Maxwell arms (spring k in series with a damper k tau) from belt to rim."""
 
     def define(self, e: ElementBuilder) -> None:
@@ -230,10 +245,10 @@ class SidewallMaxwell(Component):
             e.output(f"{name}_force", f)
         gen = -(force[0] * ca.gradient(radial, node.q) + force[1] * ca.gradient(tangential, node.q))
         e.apply(node, gen)
-        add_hub_outputs(e, node, gen, theta, radius)
+        add_hub_outputs(e, node, gen, theta, radius, self.free_rim)
 
 
-class SidewallFriction(Component):
+class SidewallFriction(BeltComponent):
     """Radial and tangential friction elements: spring k in series with a Coulomb slider of limit F.
 
     The slider position is a state; its mode is 0 (stick) or +-1 (sliding in that direction). Sliding
@@ -265,10 +280,10 @@ class SidewallFriction(Component):
             gen -= f * ca.gradient(delta, node.q)
             e.output(f"{name}_force", f)
         e.apply(node, gen)
-        add_hub_outputs(e, node, gen, theta, radius)
+        add_hub_outputs(e, node, gen, theta, radius, self.free_rim)
 
 
-class RimContact(Component):
+class RimContact(BeltComponent):
     """Progressive unilateral springs along both rim flanges, against the belt's inner side (misuse)."""
 
     def define(self, e: ElementBuilder) -> None:
@@ -288,11 +303,11 @@ class RimContact(Component):
             energy += 0.5 * k * pen ** 2 + 0.25 * k3 * pen ** 4
             total += k * pen + k3 * pen ** 3
         apply_energy(e, node, energy)
-        add_hub_outputs(e, node, -ca.gradient(energy, node.q), theta, radius)
+        add_hub_outputs(e, node, -ca.gradient(energy, node.q), theta, radius, self.free_rim)
         e.output("contact_force", total)
 
 
-class BeltLink(Component):
+class BeltLink(BeltComponent):
     """Between neighbouring nodes a and b: extension, inflation pressure on the chord, twist."""
 
     def define(self, e: ElementBuilder) -> None:
@@ -326,7 +341,7 @@ class BeltLink(Component):
         e.output("potential_energy", energy - p * width_p * area)
 
 
-class BeltJoint(Component):
+class BeltJoint(BeltComponent):
     """At a node with neighbours: in-plane bending, out-of-plane bending, bending of the lateral shapes."""
 
     def define(self, e: ElementBuilder) -> None:

@@ -19,8 +19,9 @@ class Tire:
     """The structure of one tire (belt on rim), built from internal parameters."""
 
     def __init__(self, params: StructureParameters, name: str = "tire", scheme: Scheme | None = None,
-                 newton: NewtonOptions | None = None, source: str | None = None):
+                 newton: NewtonOptions | None = None, source: str | None = None, free_rim: bool = False):
         self.params = params
+        self.free_rim = free_rim
         self.name = name
         self.scheme = scheme
         self.newton = newton
@@ -41,7 +42,7 @@ class Tire:
 
     @cached_property
     def system(self):
-        return build_structure(self.params, self.name)
+        return build_structure(self.params, self.name, free_rim=self.free_rim)
 
     @cached_property
     def flat(self):

@@ -77,6 +77,9 @@ STRUCTURE_KEYS = [
     Key("centrifugal_tension_share", {}, 1.0, min=0.0, max=1.0,
         doc="kappa: share of the belt's centrifugal load carried by hoop tension, the rest by the sidewalls"),
     Key("gravity", {L: 1, T: -2}, 9.81, min=0.0),
+    # the rim as a body, when it is free (its motion otherwise comes from inputs)
+    Key("rim_mass", {M: 1}, 8.0, positive=True, doc="rim and wheel-side mass moving with the rim"),
+    Key("rim_spin_inertia", {M: 1, L: 2}, 0.4, positive=True, doc="rim inertia about the axle (kg m^2)"),
 ]
 
 NUMERICS_KEYS = [

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from ..modeling.component import Component, ElementBuilder
+
 AXES = ("x", "y", "z")
 ROT_NAMES = [f"rim_rot_{i}{j}" for i in range(1, 4) for j in range(1, 4)]
 RIM_INPUTS = ([f"rim_pos_{a}" for a in AXES] + ROT_NAMES + [f"rim_vel_{a}" for a in AXES]
@@ -29,6 +31,12 @@ class RimFrame:
     omega: ca.SX             # rim frame
     alpha: ca.SX             # rim frame
     acceleration: ca.SX      # rim frame, of the rim centre
+    port: object = None      # the rim body's dofs (x, y, z, spin angle) when the rim is free
+
+    def apply_reaction(self, e, force_global, moment_rim) -> None:
+        """On a free rim: the force (global) and the spin moment (rim frame) an element exerts on it."""
+        if self.port is not None:
+            e.apply(self.port, ca.vertcat(force_global, moment_rim[1]))
 
     def to_global(self, vec: ca.SX) -> ca.SX:
         return ca.mtimes(self.rotation, vec)
@@ -37,8 +45,15 @@ class RimFrame:
         return ca.mtimes(self.rotation.T, vec)
 
 
-def rim_frame(e) -> RimFrame:
-    """Declare the rim-motion inputs on element builder ``e`` and return the rim frame."""
+def rim_frame(e, free: bool = False) -> RimFrame:
+    """Declare the rim-motion inputs on element builder ``e`` and return the rim frame.
+
+    ``free``: the rim is a body of its own (port ``rim``: global position and spin angle about the
+    axle); the rotation, angular velocity and acceleration inputs then describe its carrier
+    (camber, steer and their rates), the spin comes from the rim's dofs.
+    """
+    if "rim_frame" in e.shared:            # already declared by this element
+        return e.shared["rim_frame"]
     sym = {}
     for name in RIM_INPUTS:
         default = 1.0 if name in ("rim_rot_11", "rim_rot_22", "rim_rot_33") else 0.0
@@ -46,9 +61,47 @@ def rim_frame(e) -> RimFrame:
         sym[name] = e.input(name, default, unit)
     rot = ca.reshape(ca.vertcat(*[sym[n] for n in ROT_NAMES]), 3, 3).T   # row-major names
     vec = lambda prefix: ca.vertcat(*[sym[f"{prefix}_{a}"] for a in AXES])  # noqa: E731
-    return RimFrame(rotation=rot, position=vec("rim_pos"), velocity=vec("rim_vel"),
-                    omega=ca.mtimes(rot.T, vec("rim_omega")), alpha=ca.mtimes(rot.T, vec("rim_alpha")),
-                    acceleration=ca.mtimes(rot.T, vec("rim_acc")))
+    if not free:
+        frame = RimFrame(rotation=rot, position=vec("rim_pos"), velocity=vec("rim_vel"),
+                         omega=ca.mtimes(rot.T, vec("rim_omega")), alpha=ca.mtimes(rot.T, vec("rim_alpha")),
+                         acceleration=ca.mtimes(rot.T, vec("rim_acc")))
+    else:
+        port = e.port("rim", 4, doc="rim body: x, y, z (global), spin angle")
+        phi, dphi, ddphi = port.q[3], port.v[3], port.a[3]
+        c, s_ = ca.cos(phi), ca.sin(phi)
+        spin = ca.vertcat(ca.horzcat(c, 0, s_), ca.horzcat(0, 1, 0), ca.horzcat(-s_, 0, c))   # about +y
+        full = ca.mtimes(rot, spin)
+        e_y = ca.DM([0, 1, 0])
+        carrier_w = ca.mtimes(spin.T, ca.mtimes(rot.T, vec("rim_omega")))
+        carrier_a = ca.mtimes(spin.T, ca.mtimes(rot.T, vec("rim_alpha")))
+        frame = RimFrame(rotation=full, position=port.q[:3], velocity=port.v[:3],
+                         omega=carrier_w + dphi * e_y,
+                         alpha=carrier_a - ca.cross(dphi * e_y, carrier_w) + ddphi * e_y,
+                         acceleration=ca.mtimes(full.T, port.a[:3]), port=port)
+    e.shared["rim_frame"] = frame
+    return frame
+
+
+class FreeRim(Component):
+    """The rim as a body: position (global) and spin angle, under the tire's reactions, applied hub
+    loads (inputs ``hub_load_x/y/z``, N, global) and a drive torque about the axle (``drive_torque``, N m)."""
+
+    def define(self, e: ElementBuilder) -> None:
+        m = e.parameter("mass", unit="kg", positive=True)
+        inertia = e.parameter("spin_inertia", unit="kg m^2", positive=True)
+        g = e.parameter("gravity", 9.81, unit="m/s^2")
+        dofs = [e.dof(f"{a}", mass=m, nominal=1e-3) for a in AXES]
+        dofs.append(e.dof("spin", mass=inertia, nominal=1e-2, unit="rad"))
+        e.expose("rim", *dofs)
+        load = [e.input(f"hub_load_{a}", 0.0, unit="N") for a in AXES]
+        torque = e.input("drive_torque", 0.0, unit="N m")
+        for dof, f in zip(dofs[:3], load):
+            e.apply(dof, f)
+        e.apply(dofs[2], -m * g)
+        e.apply(dofs[3], torque)
+        for dof in dofs:
+            e.output(dof.name, dof.q)
+        e.output("spin_rate", dofs[3].v)
 
 
 def spin_inputs(omega_y: float = 0.0) -> dict[str, float]:
