@@ -102,6 +102,9 @@ void ftcas_get_state(const ftcas_instance* s, double* t, double* x, double* v, d
 int ftcas_initialize(ftcas_instance* s);
 /* static equilibrium (v = 0, rates = 0) at fixed inputs, Newton from the current x */
 int ftcas_static(ftcas_instance* s, int max_iter);
+/* re-evaluate the modes (discrete and element history states) at the current state, as after a
+ * step of size h (0: no time passes) */
+int ftcas_update_modes(ftcas_instance* s, double h);
 /* advance from t to t + h with inputs u_next (nu, or NULL = hold) at t + h */
 int ftcas_step(ftcas_instance* s, double h, const double* u_next);
 /* nsteps steps of size h; u_traj (nsteps x nu, row-major) or NULL; records (each may be NULL):

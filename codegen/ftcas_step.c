@@ -306,7 +306,7 @@ int ftcas_initialize(ftcas_instance* s) {
   if (!s) return FTCAS_ERR_ARG;
   const ftcas_model* m = s->m;
   const int nqz = m->nq + m->nz;
-  const double c[5] = {0.0, 0.0, 1.0, 0.0, 1.0};
+  const double c[6] = {0.0, 0.0, 1.0, 0.0, 1.0, 0.0};
   int st, worst = -1;
   double err = INFINITY;
   memset(s->acc, 0, sizeof(double) * nqz);
@@ -332,7 +332,7 @@ int ftcas_initialize(ftcas_instance* s) {
 int ftcas_static(ftcas_instance* s, int max_iter) {
   if (!s) return FTCAS_ERR_ARG;
   const ftcas_model* m = s->m;
-  const double c[5] = {1.0, 0.0, 0.0, 1.0, 1.0};
+  const double c[6] = {1.0, 0.0, 0.0, 1.0, 1.0, 0.0};
   int st, worst = -1;
   memset(s->v, 0, sizeof(double) * m->nq);
   memset(s->acc, 0, sizeof(double) * (m->nq + m->nz));
@@ -370,15 +370,16 @@ static void restore(ftcas_instance* s) {
   memcpy(s->acc, s->acc_old, sizeof(double) * (m->nq + m->nz));
 }
 
-static int update_modes(ftcas_instance* s) {
+static int update_modes(ftcas_instance* s, double h) {
   const ftcas_model* m = s->m;
+  const double c[6] = {0.0, 0.0, 0.0, 0.0, 0.0, h};
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
     if (!a->nmode) continue;
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
       gather(s, a, e, s->x, s->v, s->acc);
-      if (call(s, a, e, K_UPDATE, s->modes, s->t, NULL, s->yloc, NULL))
+      if (call(s, a, e, K_UPDATE, s->modes, s->t, c, s->yloc, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "mode update failed on %s[%d]", a->name, e);
       double* me = s->modes + a->mode_off + (size_t)e * a->nmode;
       for (int k = 0; k < a->nmode; ++k) {
@@ -397,7 +398,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   const double am = m->alpha_m, af = m->alpha_f, b = m->beta, g = m->gamma;
   const double c_mass = (1.0 - am) / (b * h * h), c_cap = (1.0 - am) / (g * h);
   /* d(x_af, v_af, a_am, z_af, w_af) / d(x_{n+1}) */
-  const double c[5] = {1.0 - af, (1.0 - af) * g / (b * h), c_mass, 1.0 - af, 1.0 - af};
+  const double c[6] = {1.0 - af, (1.0 - af) * g / (b * h), c_mass, 1.0 - af, 1.0 - af, h};
   const double t_a = s->t + (1.0 - af) * h;
   double* ua = s->ua;
   int st, worst = -1;
@@ -437,7 +438,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       s->stats.steps++;
       s->stats.last_newton_iterations = it;
       if (h < s->stats.min_step) s->stats.min_step = h;
-      return update_modes(s);
+      return update_modes(s, h);
     }
     st = FTCAS_ERR_NEWTON;
   }
@@ -471,6 +472,11 @@ int ftcas_step(ftcas_instance* s, double h, const double* u_next) {
   memcpy(u_target, u_next ? u_next : s->u, sizeof(double) * s->m->nu);
   s->msg[0] = '\0';
   return advance(s, h, u_target, 0);
+}
+
+int ftcas_update_modes(ftcas_instance* s, double h) {
+  if (!s || !(h >= 0.0)) return FTCAS_ERR_ARG;
+  return update_modes(s, h);
 }
 
 int ftcas_outputs(ftcas_instance* s, double* y, double* g) {

@@ -30,7 +30,7 @@ def ftcas(*args, timeout=120):
 
 def assert_user_error(proc):
     assert proc.returncode == 2, proc.stderr
-    assert "ftcas: error:" in proc.stderr
+    assert "error:" in proc.stderr          # "ftcas: error: ..." or argparse's "ftcas modes: error: ..."
     assert "Traceback" not in proc.stderr + proc.stdout
 
 
@@ -94,7 +94,9 @@ def test_modes_needs_an_existing_tir_file(model, message):
 @pytest.mark.parametrize("args", [["--speed", "-5"], ["--fmax", "0"], ["--pressure", "-1"], ["--speed", "nan"],
                                   ["--segments", "0"], ["--shapes", "-1"], ["--plot", "modes.txt"]])
 def test_modes_bad_arguments(args):
-    assert_user_error(ftcas("modes", RING, *args))
+    proc = ftcas("modes", RING, *args)
+    assert_user_error(proc)
+    assert "argument " + args[0] in proc.stderr
 
 
 def test_modes_segments_out_of_range_is_a_model_error():

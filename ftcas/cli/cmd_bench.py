@@ -12,6 +12,7 @@ import os
 import tempfile
 import time
 from contextlib import contextmanager
+from pathlib import Path
 
 from .common import REPO_ROOT, add_json_flag, example_path, int_list, load_model, positive_int, print_json, \
     stderr_console, stdout_console
@@ -206,10 +207,12 @@ def _per_call(fn, budget_s: float = 0.25, batches: int = 5) -> float:
 def run_belt(args: argparse.Namespace) -> int:
     from ftcas.rigs.modes import equilibrium
 
+    from .common import _short
     from .cmd_modes import load_tire
 
     err = stderr_console()
     tire = load_tire(args.model, args.segments, args.shapes)
+    model = _short(Path(args.model))          # the default, absolute, relative to the working directory
     flat = tire.flat
     p = tire.params
     err.print(f"[dim]bench belt: {tire.name}, {p.segments} segments, {p.shapes} shapes, {flat.nx} unknowns[/dim]")
@@ -235,7 +238,7 @@ def run_belt(args: argparse.Namespace) -> int:
     steps = after["steps"] - before["steps"]
     newton = (after["newton_iterations"] - before["newton_iterations"]) / max(steps, 1)
     out = {
-        "model": str(args.model), "segments": p.segments, "shapes": p.shapes, "unknowns": flat.nx,
+        "model": model, "segments": p.segments, "shapes": p.shapes, "unknowns": flat.nx,
         "jacobian_nnz": flat.jac_nnz, "lu_nnz": flat.lu.nnz_lu, "lu_flops": flat.lu.flops(),
         "residual_jacobian_us": 1e6 * rj, "residual_us": 1e6 * r_only,
         "step_us": 1e6 * wall / args.steps, "newton_per_step": newton, "rtf": wall / (args.steps * BELT_H),
@@ -246,7 +249,7 @@ def run_belt(args: argparse.Namespace) -> int:
         print_json(out)
         return 0
     from rich.table import Table
-    table = Table(title=f"ftcas bench belt: {tire.name} ({args.model})", title_justify="left", show_header=False)
+    table = Table(title=f"ftcas bench belt: {tire.name} ({model})", title_justify="left", show_header=False)
     table.add_column("quantity")
     table.add_column("value", justify="right")
     rows = [

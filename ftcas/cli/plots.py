@@ -158,9 +158,10 @@ def tire_modes_plot(modes, theta, dof_names: list[str], belt_width: float, title
 
     In-plane modes: the reference belt dashed and the deformed belt (radial w and tangential u, the
     largest displacement drawn at 25 % of the radius), the rim (``rim_ratio`` of the belt radius)
-    and sidewall spokes from it to 16 belt nodes, which show tangential motion. Out-of-plane and lateral-bending modes: a colour ring of the lateral displacement v (the
-    edge displacement beta b/2 for twist, the shape coefficient a_k for lateral bending k), red
-    positive, blue negative. Shapes are the real part after turning the phase so the largest entry
+    and sidewall spokes from it to 16 belt nodes, which show tangential motion. Out-of-plane and
+    lateral-bending modes: a colour ring of the lateral displacement v (the edge displacement
+    beta b/2 for twist, the shape coefficient a_k for lateral bending k), red positive, blue
+    negative. Shapes are the real part after turning the phase so the largest entry
     is real; on a spinning rim a forward/backward pair sharing one shape gets one panel. Modes
     damped more than ``max_damping`` (relaxation of the Maxwell and friction states, which turn
     slightly oscillatory on a spinning rim) are left out.

@@ -156,6 +156,8 @@ class ElementBuilder:
         self.inputs: dict[str, tuple[ca.SX, float, str]] = {}
         self.outputs: dict[str, ca.SX] = {}
         self.time = ca.SX.sym("t")
+        #: (cq, cv, ca, cz, cw, h): Jacobian coefficients of the integrator and the step size
+        self.coefficients = ca.SX.sym("c", 6)
         # (target key, expression): target key is ("var", name) or ("port", name, index)
         self.contributions: list[tuple[tuple, ca.SX]] = []
         self.mass_terms: list[tuple[list[tuple], ca.SX]] = []
@@ -243,6 +245,15 @@ class ElementBuilder:
         if len(kinds) != 1:
             raise ModelError(f"{self.component_name}.{name}: an exposed port holds variables of one kind, got {kinds}")
         self.exposed[name] = Exposed(name, kinds.pop(), [v.name for v in variables])
+
+    @property
+    def step_size(self) -> ca.SX:
+        """The time step h of the step in progress (0 in static solves, initialisation and outputs).
+
+        For element-internal history held in modes, such as a massless tread tip's position on the
+        road: updated after each step from the end state, it may use h in closed form.
+        """
+        return self.coefficients[5]
 
     # -- equations ----------------------------------------------------------------------
     def _targets(self, target, kind: str) -> list[tuple]:

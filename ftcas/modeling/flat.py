@@ -179,7 +179,7 @@ class FlatModel:
         m = ca.SX.sym("m", self.nmode)
         p = ca.SX.sym("p", len(self.param_vector()))
         t = ca.SX.sym("t")
-        c = ca.SX.sym("c", 5)
+        c = ca.SX.sym("c", 6)
         return x, v, a, u, m, p, t, c
 
     @cached_property
@@ -187,7 +187,7 @@ class FlatModel:
         """r(x, v, a, u, m, p, t): the summed element residuals (without the constant mass terms), as in the C."""
         x, v, a, u, m, p, t, c = self._symbols
         r = ca.SX.zeros(self.nx)
-        for lay, (r_loc, _) in self._mapped("eval", x, v, a, u, m, p, t, ca.DM.ones(5)):
+        for lay, (r_loc, _) in self._mapped("eval", x, v, a, u, m, p, t, ca.DM([1, 1, 1, 1, 1, 0])):
             r += self._scatter_matrix(lay) @ ca.vec(r_loc)
         return ca.Function(f"{self.name}_residual", [x, v, a, u, m, p, t], [r],
                            ["x", "v", "a", "u", "m", "p", "t"], ["r"])

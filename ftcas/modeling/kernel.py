@@ -6,7 +6,7 @@ Every kernel function takes the same ten arguments, the element's local view of 
     z      local first-order states            (owned, then state-port entries)
     w      local algebraic variables           (owned, then algebraic-port entries)
     m      the element's modes, u its inputs, p its parameters, t time
-    c      Jacobian coefficients (cq, cv, ca, cz, cw) chosen by the time integrator
+    c      Jacobian coefficients (cq, cv, ca, cz, cw) chosen by the time integrator, and the step size h
 
 and the functions are
 
@@ -119,7 +119,7 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
     u = ca.vertcat(*[s for s, _, _ in b.inputs.values()]) if b.inputs else ca.SX(0, 1)
     p = ca.vertcat(*[par.sym for par in b.parameters.values()]) if b.parameters else ca.SX(0, 1)
     t = b.time
-    c = ca.SX.sym("c", 5)
+    c = b.coefficients
     args = [q, v, acc, z, w, m, u, p, t, c]
 
     def key_of(target) -> tuple:

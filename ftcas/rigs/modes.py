@@ -128,7 +128,7 @@ def _classify(tire: Tire, shape_q: np.ndarray, omega_rim: float, f_hz: float) ->
     elif kind == "out":
         plane = "out"
         v_part, b_part = energy[:, 1].sum(), energy[:, 3].sum()
-        label = "twist" if b_part > 2 * v_part and n >= 2 else OUT_LABELS.get(n, "bending")
+        label = "twist" if b_part > 2 * v_part else OUT_LABELS.get(n, "bending")
     else:
         k = int(np.argmax(energy[:, 4:].sum(axis=0))) + 1
         plane = "in" if k % 2 == 1 else "out"          # odd shapes are symmetric across the width
@@ -137,8 +137,12 @@ def _classify(tire: Tire, shape_q: np.ndarray, omega_rim: float, f_hz: float) ->
 
 
 def tire_modes(tire: Tire, speed: float = 0.0, fmax_hz: float = 250.0, pressure: float | None = None,
-               inst=None) -> list[TireMode]:
-    """Modes up to ``fmax_hz`` (rim frame), sorted by frequency; degenerate pairs merged."""
+               inst=None, max_damping: float = 0.5) -> list[TireMode]:
+    """Vibration modes up to ``fmax_hz`` (rim frame), sorted by frequency; degenerate pairs merged.
+
+    Eigenvalues with a damping ratio above ``max_damping`` are relaxations of the first-order
+    states (Maxwell arms, sliders) and are left out.
+    """
     inst = inst or equilibrium(tire, speed, pressure)
     lin = linearize(inst)
     lam, vecs = _eigen(lin, fmax_hz)
@@ -150,15 +154,19 @@ def tire_modes(tire: Tire, speed: float = 0.0, fmax_hz: float = 250.0, pressure:
         if f <= 1e-3 or f > fmax_hz:
             continue
         zeta = -s.real / abs(s)
+        if zeta > max_damping:        # relaxation of Maxwell and friction states, not a vibration mode
+            continue
         plane, n, label, direction, fixed, shape = _classify(tire, vecs[:, i], omega_rim, f)
         found.append(TireMode(f, zeta, plane, n, label, direction, fixed, 1, shape))
     merged: list[TireMode] = []
     for mode in found:
         prev = merged[-1] if merged else None
         if (prev and prev.plane == mode.plane and prev.n == mode.n and prev.label == mode.label
-                and abs(prev.frequency_hz - mode.frequency_hz) <= 1e-6 * mode.frequency_hz
-                and prev.direction == mode.direction):
+                and abs(prev.frequency_hz - mode.frequency_hz) <= 1e-6 * mode.frequency_hz):
+            # a degenerate pair: the eigensolver may return any mix of its two travelling waves
             prev.multiplicity += 1
+            if prev.direction != mode.direction:
+                prev.direction, prev.frequency_fixed_hz = "standing", prev.frequency_hz
             continue
         merged.append(mode)
     if not merged:
@@ -168,11 +176,11 @@ def tire_modes(tire: Tire, speed: float = 0.0, fmax_hz: float = 250.0, pressure:
         # both ways: seen from the axle at f + n Omega and |f - n Omega|
         split = []
         for mode in merged:
-            if mode.direction == "standing" and mode.n > 0:
+            if mode.direction == "standing" and mode.n > 0 and mode.multiplicity > 1:
                 dn = mode.n * omega_rim / (2 * np.pi)
                 for direction, fixed in (("forward", mode.frequency_hz + dn), ("backward", abs(mode.frequency_hz - dn))):
                     split.append(TireMode(mode.frequency_hz, mode.damping_ratio, mode.plane, mode.n, mode.label,
-                                          direction, fixed, 1, mode.shape))
+                                          direction, fixed, mode.multiplicity // 2, mode.shape))
             else:
                 split.append(mode)
         merged = split

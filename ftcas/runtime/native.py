@@ -84,6 +84,7 @@ def _load(path: str) -> C.CDLL:
     lib.ftcas_initialize.argtypes = [C.c_void_p]
     lib.ftcas_static.argtypes = [C.c_void_p, C.c_int]
     lib.ftcas_step.argtypes = [C.c_void_p, C.c_double, _d]
+    lib.ftcas_update_modes.argtypes = [C.c_void_p, C.c_double]
     lib.ftcas_simulate.argtypes = [C.c_void_p, C.c_int, C.c_double, _d, _d, _d, _d]
     lib.ftcas_outputs.argtypes = [C.c_void_p, _d, _d]
     lib.ftcas_eval.argtypes = [C.c_void_p, _d, _d, _d, _d, _d, C.c_double, _d, _d, _d]
@@ -265,6 +266,10 @@ class Instance:
     def static_equilibrium(self, max_iter: int = 50) -> None:
         self._check(self.lib.ftcas_static(self._ptr, max_iter), "static equilibrium")
 
+    def update_modes(self, h: float = 0.0) -> None:
+        """Re-evaluate modes and element history (tread tips) at the current state."""
+        self._check(self.lib.ftcas_update_modes(self._ptr, h), "mode update")
+
     def step(self, h: float, u=None) -> None:
         u = None if u is None else np.ascontiguousarray(u, dtype=float)
         self._check(self.lib.ftcas_step(self._ptr, h, _dp(u)), "step")
@@ -294,10 +299,11 @@ class Instance:
         return self._y.copy(), self._g.copy()
 
     def evaluate(self, x, v, a=None, u=None, modes=None, t: float = 0.0, c=(1.0, 1.0, 1.0, 1.0, 1.0),
-                 jacobian: bool = True):
+                 jacobian: bool = True, h: float = 0.0):
         """Summed element residual and Jacobian values from the compiled code (for checks).
 
-        ``c`` = (cq, cv, ca, cz, cw) weighs the Jacobian blocks d/dq, d/dv, d/da, d/dz, d/dw.
+        ``c`` = (cq, cv, ca, cz, cw) weighs the Jacobian blocks d/dq, d/dv, d/da, d/dz, d/dw;
+        ``h`` is the step size the elements see.
         """
         f = self.flat
         x = np.ascontiguousarray(x, dtype=float)
@@ -307,7 +313,7 @@ class Instance:
             acc[: f.nq] = a
         u = np.ascontiguousarray(f.input_defaults if u is None else u, dtype=float)
         modes = np.ascontiguousarray(f.mode_start if modes is None else modes, dtype=float)
-        c = np.ascontiguousarray(c, dtype=float)
+        c = np.ascontiguousarray(list(c)[:5] + [h], dtype=float)
         r = np.zeros(f.nx)
         jac = np.zeros(f.jac_nnz) if jacobian else None
         self._check(self.lib.ftcas_eval(self._ptr, _dp(x), _dp(v), _dp(acc), _dp(u), _dp(modes), t, _dp(c), _dp(r),

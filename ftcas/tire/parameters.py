@@ -82,9 +82,28 @@ STRUCTURE_KEYS = [
     Key("rim_spin_inertia", {M: 1, L: 2}, 0.4, positive=True, doc="rim inertia about the axle (kg m^2)"),
 ]
 
+TREAD_KEYS = [
+    Key("tread_width", {L: 1}, positive=True, doc="width of the tread in contact"),
+    Key("tread_height", {L: 1}, positive=True, doc="belt line to the undeformed block tip (base + depth)"),
+    Key("tread_normal_stiffness", {F: 1, L: -3}, positive=True, doc="block compression stiffness per area"),
+    Key("tread_normal_damping", {F: 1, T: 1, L: -3}, 0.0, min=0.0),
+    Key("tread_tangential_stiffness", {F: 1, L: -3}, positive=True, doc="block shear stiffness per area"),
+    Key("tread_tangential_damping", {F: 1, T: 1, L: -3}, positive=True,
+        doc="block shear damping per area (sets the tip's relaxation time d/c)"),
+    Key("stick_speed", {L: 1, T: -1}, 0.02, positive=True, doc="a sliding tip sticks again below this slip speed"),
+    *[Key(f"mu_{kind}_at_{lvl}_p", {}, min=0.0) for kind in ("adhesion", "max", "sliding", "blocking")
+      for lvl in ("low", "med", "high")],
+    *[Key(f"{lvl}_ground_pressure", {P: 1}, min=0.0) for lvl in ("low", "med", "high")],
+    Key("max_friction_velocity", {L: 1, T: -1}, positive=True),
+    Key("sliding_velocity", {L: 1, T: -1}, positive=True),
+    Key("blocking_velocity", {L: 1, T: -1}, positive=True),
+]
+
 NUMERICS_KEYS = [
     Key("belt_segments", {}, 80, min=60, max=360, doc="number of belt segments"),
     Key("shape_functions", {}, 0, min=0, max=7, doc="lateral bending shape functions per segment"),
+    Key("blocks_per_segment", {}, 40, min=20, max=100, doc="tread blocks per belt segment"),
+    Key("tread_strips", {}, 8, min=1, max=20, doc="strips of blocks across the tread width"),
 ]
 
 OPERATING_KEYS = [
@@ -126,10 +145,18 @@ class StructureParameters:
     def shapes(self) -> int:
         return int(self.values["shape_functions"])
 
+    @property
+    def has_tread(self) -> bool:
+        return "tread_width" in self.values
+
+    def sections(self):
+        out = [("FTCAS_STRUCTURE", STRUCTURE_KEYS), ("FTCAS_NUMERICS", NUMERICS_KEYS),
+               ("OPERATING_CONDITIONS", OPERATING_KEYS)]
+        return out + ([("FTCAS_TREAD", TREAD_KEYS)] if self.has_tread else [])
+
     def validate(self, pf: tir.PropertyFile | None = None) -> None:
         where = (lambda section, key: pf.where(section, key)) if pf else (lambda section, key: f"{self.source}: {key}")
-        for section, keys in (("FTCAS_STRUCTURE", STRUCTURE_KEYS), ("FTCAS_NUMERICS", NUMERICS_KEYS),
-                              ("OPERATING_CONDITIONS", OPERATING_KEYS)):
+        for section, keys in self.sections():
             for k in keys:
                 v = self.values[k.name]
                 if not math.isfinite(v):
@@ -151,13 +178,31 @@ class StructureParameters:
         if v["rim_width"] > v["belt_width"]:
             raise ModelError(f"{where('FTCAS_STRUCTURE', 'rim_width')} = {v['rim_width']:g} m: wider than "
                              f"belt_width = {v['belt_width']:g} m")
+        if self.has_tread:
+            if v["tread_width"] > v["belt_width"]:
+                raise ModelError(f"{where('FTCAS_TREAD', 'tread_width')} = {v['tread_width']:g} m: wider than "
+                                 f"belt_width = {v['belt_width']:g} m")
+            if int(v["blocks_per_segment"]) % int(v["tread_strips"]):
+                raise ModelError(f"{where('FTCAS_NUMERICS', 'blocks_per_segment')} = {v['blocks_per_segment']:g}: "
+                                 f"must be a multiple of tread_strips = {v['tread_strips']:g}")
+            vel = [v["max_friction_velocity"], v["sliding_velocity"], v["blocking_velocity"]]
+            if not vel[0] < vel[1] < vel[2]:
+                raise ModelError(f"{where('FTCAS_TREAD', 'sliding_velocity')}: friction velocities must rise "
+                                 f"(max_friction {vel[0]:g} < sliding {vel[1]:g} < blocking {vel[2]:g})")
+            pr = [v[f"{lvl}_ground_pressure"] for lvl in ("low", "med", "high")]
+            if not pr[0] < pr[1] < pr[2]:
+                raise ModelError(f"{where('FTCAS_TREAD', 'med_ground_pressure')}: ground pressures must rise "
+                                 f"(low {pr[0]:g} < med {pr[1]:g} < high {pr[2]:g})")
 
 
 def read_structure(pf: tir.PropertyFile) -> StructureParameters:
     scales = tir.unit_scales(pf)
     values = {}
-    for section, keys in (("FTCAS_STRUCTURE", STRUCTURE_KEYS), ("FTCAS_NUMERICS", NUMERICS_KEYS),
-                          ("OPERATING_CONDITIONS", OPERATING_KEYS)):
+    sections = [("FTCAS_STRUCTURE", STRUCTURE_KEYS), ("FTCAS_NUMERICS", NUMERICS_KEYS),
+                ("OPERATING_CONDITIONS", OPERATING_KEYS)]
+    if "FTCAS_TREAD" in pf.sections:
+        sections.append(("FTCAS_TREAD", TREAD_KEYS))
+    for section, keys in sections:
         if section not in pf.sections:
             raise ModelError(f"{pf.path}: missing section [{section}]")
         for k in keys:

@@ -1,0 +1,162 @@
+"""Tread blocks: massless contact elements, sticking or sliding on the road.
+
+Each block sits on the belt between nodes a and b (fraction ``xi`` along the segment, lateral
+position ``y``), its base following the belt's displacement, torsion and lateral bending shapes.
+The undeformed tip lies ``height`` outside the base along the belt normal. Against the local
+road plane (height and normal at the tip) the block is compressed by ``pen`` and pushes with
+
+    F_n = max(0, c_n pen + d_n pen')
+
+and its tip, whose position on the road is kept between steps (modes ``tip_x``, ``tip_y``),
+obeys the massless force balance (FTire's road contact equations)
+
+    sign(v) mu F_n + d (v - v_B) + c (x - x_B) = 0.
+
+Discretised with backward Euler over the step h, the tip velocity has a closed form: with
+G = d (v_B - v_road) + c (x_B - x_n - h v_road), a sticking tip pulls with G, a sliding one with
+mu F_n G/|G| once |G| > mu F_n. So the tip never becomes a global unknown: its force is an exact,
+differentiable function of the belt state, and its Jacobian is condensed into the belt's. The tip
+position and the stick/slide state are updated after each accepted step; a tip starts sliding when
+|G| exceeds the adhesion limit and sticks again when its slip speed falls below ``stick_speed``.
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from .belt import BeltComponent, basis, shape_function
+from .friction import KINDS, LEVELS, FrictionLaw
+from .rim import rim_frame
+
+
+def friction_parameter_names() -> list[str]:
+    names = [f"mu_{k}_{lvl}" for k in KINDS for lvl in LEVELS]
+    return names + [f"{lvl}_ground_pressure" for lvl in LEVELS] + ["max_friction_velocity", "sliding_velocity",
+                                                                    "blocking_velocity"]
+
+
+class TreadBlock(BeltComponent):
+    """One tread block. Options: ``shapes``, ``belt_width``, ``free_rim``, ``road`` (a :class:`~ftcas.road.Road`)."""
+
+    def structure_key(self) -> tuple:
+        opts = {k: v for k, v in self.options.items() if k != "road"}
+        road = self.options["road"]
+        return (*super().structure_key()[:2], tuple(sorted(opts.items())),
+                tuple(sorted(road.describe().items())))
+
+    def define(self, e) -> None:
+        shapes, width, road = self.shapes, self.options["belt_width"], self.options["road"]
+        a, b = e.port("a", 4 + shapes), e.port("b", 4 + shapes)
+        theta_a, theta_b = e.parameter("theta_a"), e.parameter("theta_b")
+        xi = e.parameter("xi", 0.5, min=0.0, max=1.0, doc="position along the segment")
+        y = e.parameter("y", 0.0, unit="m", doc="lateral position on the belt")
+        radius = e.parameter("radius", positive=True)
+        height = e.parameter("height", unit="m", positive=True, doc="belt line to undeformed tip")
+        area = e.parameter("area", unit="m^2", positive=True)
+        c_n = e.parameter("normal_stiffness", unit="N/m", positive=True)
+        d_n = e.parameter("normal_damping", 0.0, unit="N s/m", min=0.0)
+        c_t = e.parameter("tangential_stiffness", unit="N/m", positive=True)
+        d_t = e.parameter("tangential_damping", unit="N s/m", positive=True)
+        stick_speed = e.parameter("stick_speed", 0.02, unit="m/s", positive=True)
+        fr = {n: e.parameter(n, min=0.0) for n in friction_parameter_names()}
+        law = _symbolic_law(fr)
+        temperature = e.input("tread_temperature", 293.15, unit="K")
+        tip = ca.vertcat(e.mode("tip_x", 0.0), e.mode("tip_y", 0.0))
+        sliding = e.mode("sliding", 0.0)
+        slip_prev = e.mode("slip_speed", 0.0)
+        in_contact_prev = e.mode("contact", 0.0)
+        h = e.step_size
+        rim = rim_frame(e, self.free_rim)
+        t = e.time
+
+        # base point and normal of the block, rim frame, from the belt dofs interpolated along the segment
+        qa, qb = a.q, b.q
+        q = (1 - xi) * qa + xi * qb
+        theta = theta_a + xi * (theta_b - theta_a)
+        e_t, e_y, e_r = basis(theta)
+        radial = q[2] + q[3] * y
+        if shapes:
+            psi = _shape_values_symbolic(shapes, y, width)
+            for k in range(shapes):
+                radial = radial + q[4 + k] * psi[k]
+        r_base = (radius + radial) * e_r + q[0] * e_t + (q[1] + y) * e_y
+        n_base = ca.cos(q[3]) * e_r - ca.sin(q[3]) * e_y
+        dofs = ca.vertcat(qa, qb)
+        rates = ca.vertcat(a.v, b.v)
+        r_dot = ca.jtimes(r_base, dofs, rates)
+        p_base = rim.position + rim.to_global(r_base)
+        v_base = rim.velocity + rim.to_global(r_dot + ca.cross(rim.omega, r_base))
+        normal = rim.to_global(n_base)
+        p_tip0 = p_base + height * normal
+
+        X, Y = ca.SX.sym("X"), ca.SX.sym("Y")
+        surf = road.surface(X, Y, t, e)
+        road_h = ca.substitute([surf.height, surf.slope_x, surf.slope_y, surf.velocity, surf.friction],
+                               [X, Y], [p_tip0[0], p_tip0[1]])
+        H, Hx, Hy, v_road, fscale = road_h
+        n_z = 1.0 / ca.sqrt(1 + Hx ** 2 + Hy ** 2)
+        n_road = ca.vertcat(-Hx, -Hy, 1.0) * n_z
+        pen = (H - p_tip0[2]) * n_z
+        pen_rate = (Hx * v_base[0] + Hy * v_base[1] - v_base[2] + v_road[2]) * n_z
+        contact = pen > 0
+        f_n = ca.if_else(contact, ca.fmax(c_n * pen + d_n * pen_rate, 0.0), 0.0)
+
+        x_base = p_tip0[:2]
+        v_rel = v_base[:2] - v_road[:2]
+        G = d_t * v_rel + c_t * (x_base - tip - h * v_road[:2])
+        g_norm = ca.sqrt(ca.sumsqr(G) + 1e-18)
+        pressure = f_n / area
+        mu = law(slip_prev, pressure, temperature) * fscale
+        limit = mu * f_n
+        f_slide = G / g_norm * ca.fmin(g_norm, limit)
+        f_tip = ca.if_else(contact, ca.if_else(sliding > 0.5, f_slide, G), ca.SX.zeros(2))
+        slip = ca.if_else(sliding > 0.5, ca.fmax(g_norm - limit, 0.0) / (d_t + c_t * h), 0.0) * G / g_norm
+
+        # force of the road on the block base: normal push, and the tip's pull back along the road
+        force = f_n * n_road - ca.vertcat(f_tip, Hx * f_tip[0] + Hy * f_tip[1])
+        f_rim = rim.to_rim(force)
+        for port in (a, b):
+            e.apply(port, ca.mtimes(ca.jacobian(r_base, port.q).T, f_rim))
+
+        # after the step: advance the tip, switch stick/slide
+        new_tip = ca.if_else(contact, tip + h * (v_road[:2] + slip), x_base)
+        adhesion = law(0.0, pressure, temperature) * fscale * f_n
+        slip_speed = ca.norm_2(slip)
+        new_sliding = ca.if_else(contact, ca.if_else(sliding > 0.5, ca.if_else(slip_speed < stick_speed, 0.0, 1.0),
+                                                     ca.if_else(g_norm > adhesion, 1.0, 0.0)), 0.0)
+        e.update(tip[0], new_tip[0])
+        e.update(tip[1], new_tip[1])
+        e.update(sliding, new_sliding)
+        e.update(slip_prev, ca.if_else(new_sliding > 0.5, ca.fmax(slip_speed, 0.0), 0.0))
+        e.update(in_contact_prev, ca.if_else(contact, 1.0, 0.0))
+
+        e.output("normal_force", f_n)
+        e.output("force_x", force[0])
+        e.output("force_y", force[1])
+        e.output("force_z", force[2])
+        e.output("contact", ca.if_else(contact, 1.0, 0.0))
+        e.output("sliding", ca.if_else(contact, sliding, 0.0))
+        e.output("pressure", pressure)
+        e.output("friction_power", ca.dot(f_tip, slip))
+        e.output("x", x_base[0])
+        e.output("y", x_base[1])
+        lever = p_base - rim.position
+        moment = ca.cross(lever, force)
+        for i, axis in enumerate("xyz"):
+            e.output(f"moment_{axis}", moment[i])
+
+
+def _shape_values_symbolic(shapes, y, width):
+    xi = (y + 0.5 * width) / width
+    return [shape_function(k + 1, xi) for k in range(shapes)]
+
+
+def _symbolic_law(fr: dict):
+    """mu(v, p, T) from per-block friction parameters (symbols), the same curve as FrictionLaw."""
+    class _Law(FrictionLaw):
+        def __post_init__(self):   # values are symbols: checked where they are read
+            pass
+
+    mu = {k: tuple(fr[f"mu_{k}_{lvl}"] for lvl in LEVELS) for k in KINDS}
+    pressures = tuple(fr[f"{lvl}_ground_pressure"] for lvl in LEVELS)
+    velocities = (fr["max_friction_velocity"], fr["sliding_velocity"], fr["blocking_velocity"])
+    return _Law(mu, pressures, velocities)
