@@ -39,6 +39,8 @@ typedef struct {
   ftcas_fn output;     /* -> per-element outputs */
   ftcas_fn update;     /* -> modes after an accepted step */
   ftcas_work_fn eval_work, mass_work, output_work, update_work;
+  ftcas_fn active;     /* optional (may be 0): > 0 where the element contributes; others are skipped */
+  ftcas_work_fn active_work;
 } ftcas_kernel;
 
 typedef struct {

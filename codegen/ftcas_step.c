@@ -73,7 +73,7 @@ static double* dalloc(size_t n, int* ok) {
 }
 
 /* element-local evaluation: gather, call kernel function `which`, return its status */
-enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE };
+enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE, K_ACTIVE };
 
 static void gather(ftcas_instance* s, const ftcas_array* a, int e, const double* x, const double* v,
                    const double* acc) {
@@ -89,7 +89,8 @@ static void gather(ftcas_instance* s, const ftcas_array* a, int e, const double*
 static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const double* modes, double t,
                 const double* c, double* out0, double* out1) {
   const ftcas_kernel* k = &s->m->kernels[a->kernel];
-  ftcas_fn f = which == K_EVAL ? k->eval : which == K_MASS ? k->mass : which == K_OUTPUT ? k->output : k->update;
+  ftcas_fn f = which == K_EVAL ? k->eval : which == K_MASS ? k->mass : which == K_OUTPUT ? k->output
+             : which == K_UPDATE ? k->update : k->active;
   s->arg[0] = s->xloc;
   s->arg[1] = s->vloc;
   s->arg[2] = s->aloc;
@@ -118,9 +119,16 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
     const int nx = a->nq + a->nz + a->nw;
+    const int skips = m->kernels[a->kernel].active != 0;
     gather_inputs(s, a, u);
     for (int e = 0; e < a->count; ++e) {
       gather(s, a, e, x, v, acc);
+      if (skips) {
+        double act = 0.0;
+        if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
+          return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+        if (!(act > 0.0)) continue;   /* contributes exactly nothing */
+      }
       if (call(s, a, e, K_EVAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
         return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", m->kernels[a->kernel].name, a->name, e);
       const int* xm = a->xmap + (size_t)e * nx;
@@ -209,6 +217,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     work_max(kk->mass_work, &sa, &sr, &si, &sw);
     work_max(kk->output_work, &sa, &sr, &si, &sw);
     work_max(kk->update_work, &sa, &sr, &si, &sw);
+    work_max(kk->active_work, &sa, &sr, &si, &sw);
   }
   s->xloc = dalloc(mx, &ok); s->vloc = dalloc(mx, &ok); s->aloc = dalloc(mx, &ok); s->uloc = dalloc(mu, &ok); s->rloc = dalloc(mx, &ok);
   s->jloc = dalloc(mj, &ok); s->yloc = dalloc(my > mmode ? my : mmode, &ok); s->mloc = dalloc(mm, &ok);

@@ -27,9 +27,11 @@ def kernel_source(model: FlatModel) -> str:
     table = ['', '#include "ftcas_runtime.h"', '']
     rows = []
     for kernel in model.kernels:
-        names = [f.name() for f in kernel.functions()]
-        rows.append("  {\"%s\", %s, %s}" % (
-            kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names)))
+        names = [f.name() for f in kernel.functions()[:4]]
+        active = kernel.active.name() if kernel.has_activity else None
+        rows.append("  {\"%s\", %s, %s, %s, %s}" % (
+            kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names),
+            active or "0", (active + "_work") if active else "0"))
     table.append(f"static const ftcas_kernel ftcas_kernel_table[{max(len(rows), 1)}] = {{")
     table.append(",\n".join(rows))
     table.append("};")

@@ -180,7 +180,8 @@ def test_free_rim_moves_the_whole_tire_by_its_momentum():
     z_rim = res.x[:, f.var_index("rim", "z", 0)]
     belt_z = np.array([_belt_positions(tire, x)[0][:, 2].mean() for x in res.x])    # rim frame, spin stays 0
     z_cm = (p.rim_mass * z_rim + m_belt * (z_rim + belt_z)) / (p.rim_mass + m_belt)
-    expected = 0.5 * 500.0 / (p.rim_mass + m_belt) * res.t ** 2
+    z0 = tire.unloaded_radius                      # the rim starts standing on the road, unloaded
+    expected = z0 + 0.5 * 500.0 / (p.rim_mass + m_belt) * res.t ** 2
     np.testing.assert_allclose(z_cm, expected, rtol=1e-6, atol=1e-12)
     assert np.ptp(z_rim - expected) > 1e-7          # the rim itself rattles on the sidewalls
 
@@ -191,8 +192,11 @@ def test_free_rim_spins_up_under_a_drive_torque():
     tire = Tire(p, name="free_rim", free_rim=True)
     torque = 40.0
     inst = tire.instance(drive_torque=torque)
-    inst.initialize()
     f = tire.flat
+    x = inst.x
+    x[f.var_index("rim", "z", 0)] += 0.1            # clear of the road
+    inst.reset(x=x, u=inst.inputs)
+    inst.initialize()
     m_node = p.belt_mass_per_length * 2 * math.pi * p.belt_radius / p.segments
     for k in range(400):
         inst.step(2.5e-4)

@@ -163,6 +163,7 @@ class ElementBuilder:
         self.mass_terms: list[tuple[list[tuple], ca.SX]] = []
         #: helpers that build shared sub-expressions once per element (e.g. the rim frame) keep them here
         self.shared: dict[str, object] = {}
+        self.activity: ca.SX | None = None
 
     # -- declarations -------------------------------------------------------------------
     def _fresh(self, name: str, table: dict, what: str) -> None:
@@ -307,6 +308,14 @@ class ElementBuilder:
         if expr.numel() != 1:
             raise ModelError(f"{self.component_name}.{name}: outputs are scalars")
         self.outputs[name] = expr
+
+    def active_when(self, expr) -> None:
+        """Declare that the element contributes nothing (zero residual and Jacobian) unless expr > 0.
+
+        The generated step skips such elements cheaply, e.g. tread blocks far from the road. The
+        declaration must be conservative: wherever expr <= 0 the equations must really give zero.
+        """
+        self.activity = ca.SX(expr)
 
     def update(self, mode: ca.SX, expr) -> None:
         """New value of a mode after each accepted step, from the state at the end of the step."""

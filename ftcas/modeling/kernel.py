@@ -16,6 +16,7 @@ and the functions are
             that depends on the state, as in a rotating frame, goes into r through ``a``)
     output: per-element outputs
     update: new modes after an accepted step
+    active: (optional) > 0 where the element contributes at all; the step skips the others
 
 The generated C calls them once per element and scatters through fixed index maps, so the
 code size does not depend on the number of elements.
@@ -61,6 +62,11 @@ class Kernel:
     mass: ca.Function
     output: ca.Function
     update: ca.Function
+    active: ca.Function | None = None
+
+    @property
+    def has_activity(self) -> bool:
+        return self.active is not None
 
     @property
     def nx(self) -> int:
@@ -80,7 +86,7 @@ class Kernel:
         return np.asarray(sp.row(), dtype=np.int64), np.asarray(sp.get_col(), dtype=np.int64)
 
     def functions(self) -> list[ca.Function]:
-        return [self.eval, self.mass, self.output, self.update]
+        return [self.eval, self.mass, self.output, self.update] + ([self.active] if self.active is not None else [])
 
 
 def _local_layout(b: ElementBuilder) -> list[LocalVar]:
@@ -173,4 +179,5 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         mass=function("mass", [mass], ["M"]),
         output=function("output", [outputs], ["y"]),
         update=function("update", [updates], ["m_next"]),
+        active=function("active", [b.activity], ["active"]) if b.activity is not None else None,
     )

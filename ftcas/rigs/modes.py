@@ -47,8 +47,8 @@ class TireMode:
 
 
 def equilibrium(tire: Tire, speed: float = 0.0, pressure: float | None = None):
-    """Instance at the unloaded equilibrium on a rim spinning at speed / belt_radius."""
-    inst = tire.instance(pressure=pressure, omega=speed / tire.radius)
+    """Instance at the unloaded equilibrium on a rim spinning at speed / belt_radius, clear of the road."""
+    inst = tire.instance(pressure=pressure, omega=speed / tire.radius, rim_pos_z=tire.unloaded_radius + 0.1)
     r, jac = inst.evaluate(inst.x, inst.v, u=inst.inputs, c=(1, 0, 0, 0, 0))
     # out of balance by more than a nanometre of the stiffest dof's deflection: solve for equilibrium
     f = tire.flat

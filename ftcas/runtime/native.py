@@ -33,7 +33,8 @@ class LUPatternStruct(C.Structure):
 class KernelStruct(C.Structure):
     _fields_ = [("name", C.c_char_p)] + [(n, _fn) for n in
                                           ("eval", "mass", "output", "update",
-                                           "eval_work", "mass_work", "output_work", "update_work")]
+                                           "eval_work", "mass_work", "output_work", "update_work",
+                                           "active", "active_work")]
 
 
 class ArrayStruct(C.Structure):

@@ -10,6 +10,8 @@ from .belt import (BeltJoint, BeltLink, BeltNode, RimContact, Sidewall, Sidewall
                    node_position)
 from .parameters import StructureParameters
 from .rim import FreeRim
+from .tread import TreadBlock
+from ..road import FlatRoad
 
 HUB_OUTPUTS = [f"hub_{kind}_{axis}" for kind in ("force", "moment") for axis in "xyz"]
 
@@ -26,7 +28,7 @@ def reference_geometry(radius: float, segments: int) -> dict:
 
 
 def build_structure(params: StructureParameters, name: str = "tire", system: System | None = None,
-                    free_rim: bool = False) -> System:
+                    free_rim: bool = False, road=None) -> System:
     """The belt, sidewalls, dynamic stiffening, hysteresis and rim contact, on a rim moved by inputs
     or, with ``free_rim``, on a rim body with its own mass and inertia under applied hub loads."""
     v = params.values
@@ -97,9 +99,13 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
     sys.connect(joints.port("node"), nodes.port("node"))
     sys.connect(joints.port("next"), nodes.port("node")[next_])
 
+    if params.has_tread:
+        add_tread(sys, params, nodes, road or FlatRoad(), free_rim)
     if free_rim:
         rim = sys.add("rim", FreeRim(), mass=v["rim_mass"], spin_inertia=v["rim_spin_inertia"], gravity=v["gravity"])
-        for arr in [nodes] + rim_side:
+        rim.set_start("z", R + (v["tread_height"] if params.has_tread else 0.0))   # standing, unloaded
+        frame_users = [nodes] + rim_side + ([sys.arrays["tread"]] if params.has_tread else [])
+        for arr in frame_users:
             sys.connect(arr.port("rim"), rim.port("rim")[np.zeros(arr.count, dtype=int)])
         for out in ("x", "y", "z", "spin", "spin_rate"):
             sys.output(f"rim_{out}", rim, out)
@@ -112,3 +118,55 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
         for arr in rim_side:
             sys.output(out, arr, out)
     return sys
+
+
+def tread_layout(params: StructureParameters) -> dict:
+    """Where the blocks sit: per block its segment, fraction along it, lateral position, area."""
+    v = params.values
+    n = params.segments
+    per, strips = int(v["blocks_per_segment"]), int(v["tread_strips"])
+    along = per // strips
+    width = v["tread_width"]
+    y_strip = (np.arange(strips) + 0.5) / strips * width - 0.5 * width
+    xi_along = (np.arange(along) + 0.5) / along
+    seg = np.repeat(np.arange(n), per)
+    xi = np.tile(np.repeat(xi_along, strips), n)
+    y = np.tile(np.tile(y_strip, along), n)
+    arc = 2 * math.pi * v["belt_radius"] / n
+    area = (width / strips) * (arc / along)
+    return {"segment": seg, "xi": xi, "y": y, "area": area, "count": n * per}
+
+
+def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: bool):
+    v = params.values
+    n = params.segments
+    lay = tread_layout(params)
+    theta = 2 * math.pi * np.arange(n) / n
+    seg = lay["segment"]
+    nxt = (seg + 1) % n
+    area = lay["area"]
+    friction = {}
+    for kind in ("adhesion", "max", "sliding", "blocking"):
+        for lvl in ("low", "med", "high"):
+            friction[f"mu_{kind}_{lvl}"] = v[f"mu_{kind}_at_{lvl}_p"]
+    for lvl in ("low", "med", "high"):
+        friction[f"{lvl}_ground_pressure"] = v[f"{lvl}_ground_pressure"]
+    for key in ("max_friction_velocity", "sliding_velocity", "blocking_velocity"):
+        friction[key] = v[key]
+    blocks = sys.add("tread", TreadBlock(shapes=params.shapes, belt_width=v["belt_width"], free_rim=free_rim,
+                                         road=road), count=lay["count"],
+                     theta_a=theta[seg], theta_b=theta[seg] + 2 * math.pi / n, xi=lay["xi"], y=lay["y"],
+                     radius=v["belt_radius"], height=v["tread_height"], area=area,
+                     normal_stiffness=v["tread_normal_stiffness"] * area,
+                     normal_damping=v["tread_normal_damping"] * area,
+                     tangential_stiffness=v["tread_tangential_stiffness"] * area,
+                     tangential_damping=v["tread_tangential_damping"] * area,
+                     stick_speed=v["stick_speed"], **friction)
+    sys.connect(blocks.port("a"), nodes.port("node")[seg])
+    sys.connect(blocks.port("b"), nodes.port("node")[nxt])
+    for out in ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z"):
+        sys.output(f"road_{out}", blocks, out)
+    sys.output("contact_blocks", blocks, "contact")
+    sys.output("sliding_blocks", blocks, "sliding")
+    sys.output("friction_power", blocks, "friction_power")
+    return blocks

@@ -19,22 +19,25 @@ class Tire:
     """The structure of one tire (belt on rim), built from internal parameters."""
 
     def __init__(self, params: StructureParameters, name: str = "tire", scheme: Scheme | None = None,
-                 newton: NewtonOptions | None = None, source: str | None = None, free_rim: bool = False):
+                 newton: NewtonOptions | None = None, source: str | None = None, free_rim: bool = False,
+                 road=None):
         self.params = params
         self.free_rim = free_rim
+        self.road = road
         self.name = name
         self.scheme = scheme
         self.newton = newton
         self.source = source or params.source
 
     @classmethod
-    def from_file(cls, path: str | Path, segments: int | None = None, shapes: int | None = None, **kwargs) -> "Tire":
+    def from_file(cls, path: str | Path, segments: int | None = None, shapes: int | None = None,
+                  blocks: int | None = None, strips: int | None = None, **kwargs) -> "Tire":
         params, _ = load(path)
         changes = {}
-        if segments is not None:
-            changes["belt_segments"] = segments
-        if shapes is not None:
-            changes["shape_functions"] = shapes
+        for key, value in (("belt_segments", segments), ("shape_functions", shapes), ("blocks_per_segment", blocks),
+                           ("tread_strips", strips)):
+            if value is not None:
+                changes[key] = value
         if changes:
             params = params.with_values(**changes)
         name = Path(path).stem.replace("-", "_").replace(".", "_")
@@ -42,7 +45,7 @@ class Tire:
 
     @cached_property
     def system(self):
-        return build_structure(self.params, self.name, free_rim=self.free_rim)
+        return build_structure(self.params, self.name, free_rim=self.free_rim, road=self.road)
 
     @cached_property
     def flat(self):
@@ -63,6 +66,7 @@ class Tire:
         f = self.flat
         u = f.input_defaults.copy()
         values = spin_inputs(omega)
+        values["rim_pos_z"] = self.unloaded_radius       # standing on the road, unloaded
         values["inflation_pressure"] = self.params.inflation_pressure if pressure is None else pressure
         values.update(named)
         for key, value in values.items():
@@ -74,6 +78,11 @@ class Tire:
     @property
     def radius(self) -> float:
         return self.params.belt_radius
+
+    @property
+    def unloaded_radius(self) -> float:
+        """Outer radius: belt line plus tread height (the belt radius for a tire without tread)."""
+        return self.params.belt_radius + (self.params.tread_height if self.params.has_tread else 0.0)
 
     # -- belt dof bookkeeping -----------------------------------------------------------
     @cached_property

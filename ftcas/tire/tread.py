@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .belt import BeltComponent, basis, shape_function
+from .belt import BeltComponent, basis, node_position, shape_function
 from .friction import KINDS, LEVELS, FrictionLaw
 from .rim import rim_frame
 
@@ -79,7 +79,12 @@ class TreadBlock(BeltComponent):
             for k in range(shapes):
                 radial = radial + q[4 + k] * psi[k]
         r_base = (radius + radial) * e_r + q[0] * e_t + (q[1] + y) * e_y
-        n_base = ca.cos(q[3]) * e_r - ca.sin(q[3]) * e_y
+        # the block stands on the deformed belt: normal to the chord of its segment (flat in the
+        # contact patch, so a sticking tip moves with its base), tilted by the belt's torsion
+        chord = node_position(qb, theta_b, radius) - node_position(qa, theta_a, radius)
+        n_plane = ca.cross(ca.vertcat(chord[0], 0, chord[2]), ca.DM([0, 1, 0]))
+        n_plane = n_plane / ca.norm_2(n_plane)
+        n_base = ca.cos(q[3]) * n_plane - ca.sin(q[3]) * e_y
         dofs = ca.vertcat(qa, qb)
         rates = ca.vertcat(a.v, b.v)
         r_dot = ca.jtimes(r_base, dofs, rates)
@@ -98,6 +103,7 @@ class TreadBlock(BeltComponent):
         pen = (H - p_tip0[2]) * n_z
         pen_rate = (Hx * v_base[0] + Hy * v_base[1] - v_base[2] + v_road[2]) * n_z
         contact = pen > 0
+        e.active_when(pen)        # out of contact a block applies no force: skip it in the step
         f_n = ca.if_else(contact, ca.fmax(c_n * pen + d_n * pen_rate, 0.0), 0.0)
 
         x_base = p_tip0[:2]
