@@ -117,18 +117,24 @@ class TreadBlock(BeltComponent):
         f_tip = ca.if_else(contact, ca.if_else(sliding > 0.5, f_slide, G), ca.SX.zeros(2))
         slip = ca.if_else(sliding > 0.5, ca.fmax(g_norm - limit, 0.0) / (d_t + c_t * h), 0.0) * G / g_norm
 
-        # force of the road on the block base: normal push, and the tip's pull back along the road
+        # force of the road on the block: normal push, and the tip's pull back along the road. The block
+        # is a lever standing on its segment: the force acts at the undeformed tip, so the belt also
+        # takes the block's moment (through the chord normal) and the contact forces keep their lever arm
         force = f_n * n_road - ca.vertcat(f_tip, Hx * f_tip[0] + Hy * f_tip[1])
         f_rim = rim.to_rim(force)
+        r_tip0 = r_base + height * n_base
         for port in (a, b):
-            e.apply(port, ca.mtimes(ca.jacobian(r_base, port.q).T, f_rim))
+            e.apply(port, ca.mtimes(ca.jacobian(r_tip0, port.q).T, f_rim))
 
         # after the step: advance the tip, switch stick/slide
         new_tip = ca.if_else(contact, tip + h * (v_road[:2] + slip), x_base)
         adhesion = law(0.0, pressure, temperature) * fscale * f_n
         slip_speed = ca.norm_2(slip)
         new_sliding = ca.if_else(contact, ca.if_else(sliding > 0.5, ca.if_else(slip_speed < stick_speed, 0.0, 1.0),
-                                                     ca.if_else(g_norm > adhesion, 1.0, 0.0)), 0.0)
+                                                     # a hair of margin: a tip that just stopped
+                                                     # sliding holds exactly mu F_n and must not chatter
+                                                     ca.if_else(g_norm > adhesion * (1 + 1e-4), 1.0, 0.0)),
+                                 0.0)
         e.update(tip[0], new_tip[0])
         e.update(tip[1], new_tip[1])
         e.update(sliding, new_sliding)
@@ -145,7 +151,7 @@ class TreadBlock(BeltComponent):
         e.output("friction_power", ca.dot(f_tip, slip))
         e.output("x", x_base[0])
         e.output("y", x_base[1])
-        lever = p_base - rim.position
+        lever = p_tip0 - rim.position
         moment = ca.cross(lever, force)
         for i, axis in enumerate("xyz"):
             e.output(f"moment_{axis}", moment[i])

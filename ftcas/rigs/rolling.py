@@ -1,0 +1,126 @@
+"""Rolling rigs: the rim driven along a flat track with slip angle, slip ratio and camber.
+
+The rim's motion is prescribed (as on a flat-track machine): it moves along global +x at
+``speed``, yawed by -alpha (so a positive slip angle gives a negative lateral force, as in
+ISO 8855), cambered by gamma about its forward axis, spinning at (1 + kappa) V / R_e. The height
+is set by a static press to the requested load, then held. Forces are reported in the
+ISO/TYDEX W frame: origin at the contact point, x along the wheel heading on the ground, z up,
+acting from the road on the tire.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..tire.model import Tire
+from .loading import RigError, _require_tread, load_deflection, press
+
+
+def rotation(yaw: float, camber: float, spin: np.ndarray) -> np.ndarray:
+    """R = Rz(yaw) Rx(camber) Ry(spin) for each spin angle, shape (n, 3, 3)."""
+    cz, sz = math.cos(yaw), math.sin(yaw)
+    cx, sx = math.cos(camber), math.sin(camber)
+    Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    c, s = np.cos(spin), np.sin(spin)
+    Ry = np.zeros((len(spin), 3, 3))
+    Ry[:, 0, 0], Ry[:, 0, 2], Ry[:, 1, 1], Ry[:, 2, 0], Ry[:, 2, 2] = c, s, 1, -s, c
+    return np.einsum("ij,jk,nkl->nil", Rz, Rx, Ry)
+
+
+@dataclass
+class RollingCase:
+    speed: float = 10.0              # m/s
+    alpha_deg: float = 0.0
+    kappa: float = 0.0
+    camber_deg: float = 0.0
+    load: float = 4000.0             # N, sets the rim height
+
+
+def trajectory(tire: Tire, case: RollingCase, height: float, rolling_radius: float, nsteps: int, h: float,
+               ramp: float = 0.05) -> np.ndarray:
+    """Input rows for a run: speed (and spin) ramped up smoothly over ``ramp`` seconds, then held."""
+    f = tire.flat
+    t = h * np.arange(1, nsteps + 1)
+    s = np.clip(t / ramp, 0, 1)
+    shape = s * s * (3 - 2 * s)
+    dshape = np.where(t < ramp, 6 * s * (1 - s) / ramp, 0.0)
+    # positions and angles are integrals of the smoothstep (exactly: ramp * (s^3 - s^4/2) while ramping)
+    integral = np.where(t < ramp, ramp * (s ** 3 - 0.5 * s ** 4), ramp * 0.5 + (t - ramp))
+    V = case.speed
+    yaw, camber = -math.radians(case.alpha_deg), math.radians(case.camber_deg)
+    # slip ratio against the speed along the wheel heading: kappa = (omega R_e - V cos alpha) / (V cos alpha)
+    w = (1 + case.kappa) * V * math.cos(yaw) / rolling_radius
+    rot = rotation(yaw, camber, w * integral)
+    axis = rot[:, :, 1]                              # rim y axis in global coordinates
+    U = np.tile(tire.inputs(rim_pos_z=height), (nsteps, 1))
+    col = {name: i for i, name in enumerate(f.input_names)}
+    U[:, col["rim_pos_x"]] = V * integral
+    U[:, col["rim_vel_x"]] = V * shape
+    U[:, col["rim_acc_x"]] = V * dshape
+    for k, a in enumerate("xyz"):
+        U[:, col[f"rim_omega_{a}"]] = w * shape * axis[:, k]
+        U[:, col[f"rim_alpha_{a}"]] = w * dshape * axis[:, k]
+    for i in range(3):
+        for j in range(3):
+            U[:, col[f"rim_rot_{i + 1}{j + 1}"]] = rot[:, i, j]
+    return U
+
+
+@dataclass
+class RollingResult:
+    t: np.ndarray
+    forces: dict            # W-frame series: fx_n, fy_n, fz_n, mx_nm, my_nm, mz_nm
+    height: float
+    rolling_radius: float
+
+    def steady(self, fraction: float = 0.3) -> dict:
+        """Means over the last ``fraction`` of the run."""
+        n = max(1, int(len(self.t) * fraction))
+        return {k: float(np.mean(v[-n:])) for k, v in self.forces.items()}
+
+
+def roll(tire: Tire, case: RollingCase, duration: float = 0.3, h: float = 2e-4, rolling_radius: float | None = None,
+         height: float | None = None) -> RollingResult:
+    _require_tread(tire)
+    f = tire.flat
+    if height is None:
+        point = load_deflection(tire, [case.load])[0]
+        height = tire.unloaded_radius - point.deflection_m
+    deflection = tire.unloaded_radius - height
+    if rolling_radius is None:
+        rolling_radius = tire.unloaded_radius - deflection / 3     # radial tires: close to free rolling
+    inst = press(tire, deflection, increments=10)
+    inst.initialize()
+    nsteps = int(round(duration / h))
+    U = trajectory(tire, case, height, rolling_radius, nsteps, h)
+    res = inst.simulate(nsteps, h, u=U, record_x=False, record_outputs="global")
+    g = {name: res.g[:, i] for i, name in enumerate(f.global_output_names)}
+    yaw = -math.radians(case.alpha_deg)
+    c, s = math.cos(yaw), math.sin(yaw)
+    F = np.stack([g["road_force_x"], g["road_force_y"], g["road_force_z"]], 1)
+    M = np.stack([g["road_moment_x"], g["road_moment_y"], g["road_moment_z"]], 1)
+    # moments from the rim centre to the contact point below it: M_C = M_O + (O - C) x F
+    M = M + np.cross(np.array([0.0, 0.0, height]), F)
+    to_w = np.array([[c, s, 0], [-s, c, 0], [0, 0, 1]])
+    Fw, Mw = F @ to_w.T, M @ to_w.T
+    forces = {"fx_n": Fw[:, 0], "fy_n": Fw[:, 1], "fz_n": Fw[:, 2], "mx_nm": Mw[:, 0], "my_nm": Mw[:, 1],
+              "mz_nm": Mw[:, 2]}
+    return RollingResult(res.t, forces, height, rolling_radius)
+
+
+def free_rolling_radius(tire: Tire, speed: float, load: float, duration: float = 0.25, h: float = 2e-4) -> float:
+    """The spin at which the longitudinal force vanishes, from two runs around the R0 - d/3 estimate."""
+    point = load_deflection(tire, [load])[0]
+    height = tire.unloaded_radius - point.deflection_m
+    r1 = tire.unloaded_radius - point.deflection_m / 3
+    r2 = r1 * 1.01
+    f1 = roll(tire, RollingCase(speed, load=load), duration, h, r1, height).steady()["fx_n"]
+    f2 = roll(tire, RollingCase(speed, load=load), duration, h, r2, height).steady()["fx_n"]
+    if f1 == f2:
+        raise RigError(f"{tire.name}: the longitudinal force does not respond to spin; no rolling radius")
+    # Fx is close to linear in 1/R (the slip): interpolate there
+    inv = 1 / r1 + (0 - f1) * (1 / r2 - 1 / r1) / (f2 - f1)
+    return 1 / inv

@@ -1,0 +1,139 @@
+"""Tread contact against closed forms: the brush model, the friction law, a pulled standing tire."""
+import math
+
+import numpy as np
+import pytest
+
+from ftcas.errors import ModelError
+from ftcas.rigs.loading import RigError, footprint, load_deflection, press
+from ftcas.rigs.rolling import RollingCase, free_rolling_radius, roll
+from ftcas.road import Cleat, road_from_spec
+from ftcas.tire.friction import FrictionLaw
+from ftcas.tire.model import Tire
+from helpers import ROOT
+
+BRUSH = ROOT / "models" / "validation" / "brush_limit.tir"
+PASSENGER = ROOT / "models" / "passenger_205_55R16.tir"
+LOAD, SPEED, H, DURATION = 4000.0, 5.0, 2.5e-4, 0.2
+
+
+def brush_fy(alpha_deg, mu_fz, theta):
+    """Pacejka ch. 3, parabolic pressure: |F_y| = mu F_z (3 L - 3 L^2 + L^3), L = theta tan(alpha) <= 1."""
+    lam = min(theta * math.tan(math.radians(alpha_deg)), 1.0)
+    return mu_fz * (3 * lam - 3 * lam ** 2 + lam ** 3)
+
+
+@pytest.fixture(scope="module")
+def brush():
+    tire = Tire.from_file(BRUSH)
+    radius = free_rolling_radius(tire, SPEED, LOAD, duration=DURATION, h=H)
+    return tire, radius
+
+
+def test_brush_limit_side_force(brush):
+    tire, radius = brush
+    small = roll(tire, RollingCase(SPEED, alpha_deg=0.5, load=LOAD), DURATION, H, radius).steady()
+    c_fa = -small["fy_n"] / math.radians(0.5)              # the model's own cornering stiffness
+    mu_fz = 1.0 * small["fz_n"]
+    theta = c_fa / (3 * mu_fz)
+    for alpha in (1, 2, 4, 6, 8):
+        fy = roll(tire, RollingCase(SPEED, alpha_deg=alpha, load=LOAD), DURATION, H, radius).steady()["fy_n"]
+        assert fy < 0                                        # ISO: positive slip angle, negative side force
+        assert abs(-fy - brush_fy(alpha, mu_fz, theta)) < 0.03 * mu_fz, alpha
+    # and the worked example of validation.md: 751, 1401, 2432, 3149, 3608 N (a = 70 mm, c_p = 4.69e6)
+    fy8 = roll(tire, RollingCase(SPEED, alpha_deg=8, load=LOAD), DURATION, H, radius).steady()["fy_n"]
+    assert -fy8 == pytest.approx(3608, abs=0.03 * LOAD)
+
+
+def test_brush_limit_trail_in_adhesion(brush):
+    """Pneumatic trail at small angle: a/3 of the footprint half-length (no sliding: high friction).
+
+    With mu = 1 the rigid wheel's own free-rolling longitudinal shear makes the low-pressure rear of
+    the patch slide even at small slip angles, so its trail is some 10 % shorter than the flat-base
+    brush model's; with enough friction to stay in adhesion the brush value is reached.
+    """
+    tire, radius = brush
+    mus = {f"mu_{k}_at_{lvl}_p": 5.0 for k in ("adhesion", "max", "sliding", "blocking")
+           for lvl in ("low", "med", "high")}
+    grippy = Tire(tire.params.with_values(**mus), name="brush_grippy")
+    a = footprint(tire, LOAD).length_m / 2
+    r = roll(grippy, RollingCase(SPEED, alpha_deg=0.5, load=LOAD), DURATION, H, radius).steady()
+    trail = r["mz_nm"] / -r["fy_n"]
+    assert trail == pytest.approx(a / 3, rel=0.05)
+    assert a == pytest.approx(0.070, rel=0.03)                # the example's contact half-length
+
+
+def test_friction_law_shape():
+    law = FrictionLaw({"adhesion": (1.1, 1.0, 0.9), "max": (1.3, 1.2, 1.0), "sliding": (1.0, 0.9, 0.8),
+                       "blocking": (0.8, 0.7, 0.6)}, (1e5, 2e5, 4e5), (1.0, 5.0, 30.0))
+    p_med = 2e5
+    assert law(0.0, p_med) == pytest.approx(1.0)
+    assert law(1.0, p_med) == pytest.approx(1.2)
+    assert law(5.0, p_med) == pytest.approx(0.9)
+    assert law(30.0, p_med) == pytest.approx(0.7) == law(80.0, p_med)
+    assert law(1.0, 0.5e5) == pytest.approx(1.3) and law(1.0, 1e6) == pytest.approx(1.0)   # clamped
+    assert law(1.0, 3e5) == pytest.approx(1.1)                                              # linear in p
+    v = np.linspace(0, 1.0, 50)
+    assert np.all(np.diff(law(v, p_med)) >= 0)                  # rises to the maximum, smoothly
+    hot = FrictionLaw(law.mu, law.pressures, law.velocities, temperature_sensitive=True)
+    # WLF: 10 K above reference shifts the velocity axis by a_T = 10^(-8.86*10/111.6)
+    a_t = 10 ** (-8.86 * 10 / (101.6 + 10))
+    assert hot(2.0, p_med, 303.15) == pytest.approx(law(2.0 * a_t, p_med))
+    with pytest.raises(ModelError, match="velocities must rise"):
+        FrictionLaw(law.mu, law.pressures, (5.0, 1.0, 30.0))
+
+
+def test_pulled_standing_tire_sticks_breaks_away_and_slides(brush):
+    """Rim pulled sideways at a slow ramp: every block's spring c y until it reaches mu F_n,i.
+
+    Closed form from the blocks' own normal forces: F(y) = sum_i min(c_i y, mu F_n,i); once all
+    slide the force is mu F_z; held still afterwards it neither creeps nor chatters.
+    """
+    tire, _ = brush
+    f = tire.flat
+    point = load_deflection(tire, [LOAD])[0]
+    inst = press(tire, point.deflection_m, increments=10)
+    y_out, _ = inst.outputs()
+    contact = y_out[f.output_index("tread", "contact")] > 0.5
+    fn = y_out[f.output_index("tread", "normal_force")][contact]
+    c = tire.flat.layout("tread").params[0, tire.flat.layout("tread").kernel.param_names.index("tangential_stiffness")]
+    inst.initialize()
+    h, n_move, n_hold = 2.5e-4, 1200, 400
+    travel = 3 * fn.max() / c                             # far enough for every block to slide
+    speed = travel / (n_move * h)
+    t = h * np.arange(1, n_move + n_hold + 1)
+    ys = np.minimum(speed * t, travel)
+    U = np.tile(inst.inputs, (len(t), 1))
+    U[:, f.input_names.index("rim_pos_y")] = ys
+    U[:, f.input_names.index("rim_vel_y")] = np.where(t <= n_move * h, speed, 0.0)
+    res = inst.simulate(len(t), h, u=U, record_x=False, record_outputs="global")
+    fy = -res.output("road_force_y")                      # the road holds the tire back
+    expected = np.array([np.minimum(c * y, fn).sum() for y in ys])
+    moving = t <= n_move * h
+    assert np.max(np.abs(fy[moving] - expected[moving])) < 0.03 * fn.sum()
+    assert fy[n_move - 1] == pytest.approx(fn.sum(), rel=0.02)       # full sliding: mu F_z
+    held = fy[n_move + 50:]
+    assert np.ptp(held) < 1e-3 * fn.sum()                   # no chatter at standstill
+    sliding = res.output("sliding_blocks")[n_move + 50:]
+    assert np.all(sliding == 0)                             # and it sticks again
+
+
+def test_road_specs_and_bad_input():
+    cleat = road_from_spec("cleat:height=0.01,width=0.02,x0=0.5")
+    assert isinstance(cleat, Cleat)
+    assert cleat.height(0.5, 0.0) == pytest.approx(0.01)
+    assert cleat.height(0.52, 0.0) == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(ModelError, match="unknown road 'moon'"):
+        road_from_spec("moon")
+    with pytest.raises(ModelError, match="is not a number"):
+        road_from_spec("cleat:height=tall")
+    with pytest.raises(ModelError, match="must be > 0"):
+        road_from_spec("cleat:height=-0.01")
+
+
+def test_a_load_the_tire_cannot_carry_is_a_clear_error():
+    tire = Tire.from_file(PASSENGER, segments=60, shapes=0, blocks=24)
+    with pytest.raises(RigError, match="cannot carry 200000 N"):
+        load_deflection(tire, [200000.0])
+    with pytest.raises(RigError, match="no \\[FTCAS_TREAD\\] section"):
+        load_deflection(Tire.from_file(ROOT / "models" / "validation" / "ring_foundation.tir"), [1000.0])
