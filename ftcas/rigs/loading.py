@@ -119,3 +119,31 @@ def footprint(tire: Tire, load: float, pressure: float | None = None) -> Footpri
     fz = global_output(tire, inst, "road_force_z")
     return Footprint(fz, point.deflection_m, float(length), float(width), float(contact.sum() * lay["area"]),
                      xs, ys, ps)
+
+
+@dataclass
+class Stiffness:
+    load_n: float
+    longitudinal_n_per_m: float
+    lateral_n_per_m: float
+    torsional_nm_per_rad: float
+    vertical_n_per_m: float
+
+
+def stiffness(tire: Tire, load: float = 4000.0, displacement: float = 1e-3, angle: float = 0.01) -> Stiffness:
+    """Static stiffnesses of the standing, loaded tire: force over a small rim displacement (tips stick)."""
+    points = load_deflection(tire, [0.9 * load, load, 1.1 * load])
+    d = points[1].deflection_m
+    height = tire.unloaded_radius - d
+    results = {}
+    for name, inputs in (("x", {"rim_pos_x": displacement}), ("y", {"rim_pos_y": displacement}),
+                         ("yaw", {"rim_rot_11": np.cos(angle), "rim_rot_12": -np.sin(angle),
+                                  "rim_rot_21": np.sin(angle), "rim_rot_22": np.cos(angle)})):
+        inst = press(tire, d, increments=10)
+        u = tire.inputs(rim_pos_z=height, **inputs)
+        inst.reset(t=inst.time, x=inst.x, modes=inst.modes, u=u)
+        inst.static_equilibrium(max_iter=60)
+        key = {"x": "road_force_x", "y": "road_force_y", "yaw": "road_moment_z"}[name]
+        results[name] = abs(global_output(tire, inst, key))
+    vertical = (points[2].load_n - points[0].load_n) / (points[2].deflection_m - points[0].deflection_m)
+    return Stiffness(load, results["x"] / displacement, results["y"] / displacement, results["yaw"] / angle, vertical)

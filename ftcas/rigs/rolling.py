@@ -108,6 +108,13 @@ def roll(tire: Tire, case: RollingCase, duration: float = 0.3, h: float = 2e-4, 
     Fw, Mw = F @ to_w.T, M @ to_w.T
     forces = {"fx_n": Fw[:, 0], "fy_n": Fw[:, 1], "fz_n": Fw[:, 2], "mx_nm": Mw[:, 0], "my_nm": Mw[:, 1],
               "mz_nm": Mw[:, 2]}
+    # the torque the tire puts on the rim about its axle (zero for a free-rolling, undriven wheel)
+    axle = np.array([-s * math.cos(math.radians(case.camber_deg)), c * math.cos(math.radians(case.camber_deg)),
+                     math.sin(math.radians(case.camber_deg))])
+    hub_m = np.stack([g["hub_moment_x"], g["hub_moment_y"], g["hub_moment_z"]], 1)
+    forces["axle_torque_nm"] = hub_m @ axle
+    forces["hub_fx_n"], forces["hub_fz_n"] = (np.stack([g["hub_force_x"], g["hub_force_y"], g["hub_force_z"]], 1)
+                                              @ to_w.T)[:, [0, 2]].T
     return RollingResult(res.t, forces, height, rolling_radius)
 
 
@@ -124,3 +131,127 @@ def free_rolling_radius(tire: Tire, speed: float, load: float, duration: float =
     # Fx is close to linear in 1/R (the slip): interpolate there
     inv = 1 / r1 + (0 - f1) * (1 / r2 - 1 / r1) / (f2 - f1)
     return 1 / inv
+
+
+@dataclass
+class RollingResistance:
+    speed_mps: float
+    coefficient: float
+    fx_n: float
+    fz_n: float
+
+
+def rolling_resistance(tire: Tire, speeds, load: float = 4000.0, duration: float = 0.3,
+                       h: float = 2e-4) -> list[RollingResistance]:
+    """Coefficient -F_x / F_z of the undriven wheel (zero axle torque) at each speed.
+
+    Two runs bracket the spin; F_x and the axle torque are both linear in the slip there, so the
+    torque-free point follows by interpolation.
+    """
+    point = load_deflection(tire, [load])[0]
+    height = tire.unloaded_radius - point.deflection_m
+    out = []
+    for speed in speeds:
+        if speed <= 0:
+            raise RigError(f"rolling resistance needs a positive speed, got {speed}")
+        r1 = tire.unloaded_radius - point.deflection_m / 3
+        runs = [roll(tire, RollingCase(speed, load=load), duration, h, r, height).steady() for r in (r1, 1.005 * r1)]
+        t1, t2 = runs[0]["axle_torque_nm"], runs[1]["axle_torque_nm"]
+        w = t1 / (t1 - t2)                       # weight of the second run at zero torque
+        fx = (1 - w) * runs[0]["fx_n"] + w * runs[1]["fx_n"]
+        fz = (1 - w) * runs[0]["fz_n"] + w * runs[1]["fz_n"]
+        out.append(RollingResistance(float(speed), float(-fx / fz), float(fx), float(fz)))
+    return out
+
+
+@dataclass
+class ParkingResult:
+    angle_deg: np.ndarray
+    mz_nm: np.ndarray
+
+    @property
+    def max_torque_nm(self) -> float:
+        return float(np.max(np.abs(self.mz_nm)))
+
+
+def parking(tire: Tire, load: float = 4000.0, max_angle_deg: float = 15.0, duration: float = 1.0,
+            h: float = 5e-4) -> ParkingResult:
+    """Bore torque at standstill: the loaded wheel steered about the vertical axis through the contact."""
+    point = load_deflection(tire, [load])[0]
+    height = tire.unloaded_radius - point.deflection_m
+    inst = press(tire, point.deflection_m, increments=10)
+    inst.initialize()
+    f = tire.flat
+    n = int(round(duration / h))
+    t = h * np.arange(1, n + 1)
+    rate = math.radians(max_angle_deg) / duration
+    yaw = rate * t
+    U = np.tile(tire.inputs(rim_pos_z=height), (n, 1))
+    col = {name: i for i, name in enumerate(f.input_names)}
+    rot = rotation(0.0, 0.0, np.zeros(n))
+    cz, sz = np.cos(yaw), np.sin(yaw)
+    Rz = np.zeros((n, 3, 3))
+    Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = cz, -sz, sz, cz, 1
+    rot = np.einsum("nij,njk->nik", Rz, rot)
+    for i in range(3):
+        for j in range(3):
+            U[:, col[f"rim_rot_{i + 1}{j + 1}"]] = rot[:, i, j]
+    U[:, col["rim_omega_z"]] = rate
+    res = inst.simulate(n, h, u=U, record_x=False, record_outputs="global")
+    mz = res.output("road_moment_z")
+    return ParkingResult(np.degrees(yaw), mz)
+
+
+@dataclass
+class CleatResult:
+    speed_mps: float
+    t: np.ndarray
+    fx_n: np.ndarray            # hub forces (force of the tire on the rim, W frame), at fixed axle height
+    fz_n: np.ndarray
+    frequency_hz: np.ndarray
+    fx_spectrum: np.ndarray     # amplitude spectrum of the force change over the cleat
+    fz_spectrum: np.ndarray
+
+    @property
+    def peak_fz_n(self) -> float:
+        return float(np.max(np.abs(self.fz_n - self.fz_n[0])))
+
+    @property
+    def peak_fx_n(self) -> float:
+        return float(np.max(np.abs(self.fx_n - self.fx_n[0])))
+
+
+def cleat_run(tire: Tire, speed: float, load: float = 4000.0, h: float = 2e-4, lead: float = 0.3,
+              trail: float = 0.4, rolling_radius: float | None = None) -> CleatResult:
+    """Roll at fixed axle height over the tire's road (built with a cleat at x0 >= lead), as a cleat test rig.
+
+    The run starts ``lead`` metres before the cleat's centre and ends ``trail`` metres after it.
+    """
+    road = tire.road
+    if road is None or not hasattr(road, "x0"):
+        raise RigError("the cleat rig needs a tire built with a cleat road (Tire(..., road=Cleat(...)))")
+    if speed <= 0:
+        raise RigError(f"cleat speed must be positive, got {speed}")
+    point = load_deflection(tire, [load])[0]
+    height = tire.unloaded_radius - point.deflection_m
+    radius = rolling_radius or tire.unloaded_radius - point.deflection_m / 3
+    ramp_distance = 0.5 * speed * 0.05
+    start = road.x0 - lead - ramp_distance
+    duration = (lead + trail + ramp_distance) / speed + 0.05
+    inst = press(tire, point.deflection_m, increments=10, rim_pos_x=start)
+    inst.initialize()
+    n = int(round(duration / h))
+    U = trajectory(tire, RollingCase(speed, load=load), height, radius, n, h)
+    U[:, tire.flat.input_names.index("rim_pos_x")] += start
+    res = inst.simulate(n, h, u=U, record_x=False, record_outputs="global")
+    g = {name: res.g[:, i] for i, name in enumerate(tire.flat.global_output_names)}
+    x = U[:, tire.flat.input_names.index("rim_pos_x")]
+    window = x >= road.x0 - lead
+    t = res.t[window] - res.t[window][0]
+    fx, fz = g["hub_force_x"][window], g["hub_force_z"][window]
+    spectra = []
+    for sig in (fx, fz):
+        dev = (sig - sig[0]) * np.hanning(len(sig))
+        spectra.append(2 * np.abs(np.fft.rfft(dev)) / len(sig))
+    freq = np.fft.rfftfreq(len(t), h)
+    return CleatResult(speed, t, fx, fz, freq, spectra[0], spectra[1])
