@@ -1,0 +1,72 @@
+"""The generated C of a whole tire (belt, sidewalls, Maxwell arms, sliders, rim contact, tread in contact)
+against its symbolic model and finite differences."""
+import casadi as ca
+import numpy as np
+import pytest
+
+from ftcas.rigs.loading import load_deflection, press
+from ftcas.tire.model import Tire
+from helpers import ROOT
+
+PASSENGER = ROOT / "models" / "passenger_205_55R16.tir"
+
+
+def _dense(flat, values):
+    out = np.zeros((flat.nx, flat.nx))
+    out[np.repeat(np.arange(flat.nx), np.diff(flat.jac_rowptr)), flat.jac_colind] = values
+    return out
+
+
+@pytest.fixture(scope="module")
+def loaded():
+    tire = Tire.from_file(PASSENGER, segments=60, shapes=2, blocks=24, strips=8)
+    d = load_deflection(tire, [4500.0])[0].deflection_m
+    inst = press(tire, d, increments=8)
+    rng = np.random.default_rng(5)
+    v = rng.normal(scale=0.05, size=tire.flat.nq)
+    u = tire.inputs(rim_pos_z=tire.unloaded_radius - d, rim_vel_x=3.0, rim_omega_y=10.0)
+    return tire, inst, inst.x.copy(), v, u
+
+
+def test_tire_residual_matches_the_symbolic_model(loaded):
+    tire, inst, x, v, u = loaded
+    f = tire.flat
+    modes = inst.modes
+    assert (modes[[i for i, n in enumerate(f.mode_names) if n.endswith(".contact")]] > 0).sum() > 20
+    r_c, _ = inst.evaluate(x, v, u=u, modes=modes, t=0.1)
+    r_sym = f.evaluate(x, v, u=u, m=modes, t=0.1)
+    scale = np.abs(r_sym).max()
+    np.testing.assert_allclose(r_c, r_sym, rtol=1e-10, atol=1e-11 * scale)
+
+
+@pytest.mark.parametrize("h", [0.0, 2e-4])
+def test_tire_jacobian_matches_finite_differences(loaded, h):
+    tire, inst, x, v, u = loaded
+    f = tire.flat
+    modes = inst.modes
+    rng = np.random.default_rng(int(h * 1e5))
+    # columns of the belt nodes under the contact patch and a few others, every block of the Jacobian
+    tread = f.layout("tread")
+    touching = np.nonzero(modes[[i for i, n in enumerate(f.mode_names) if n.endswith(".contact")]] > 0)[0]
+    nodes = np.unique(tread.xmap[touching, :4 + tire.params.shapes].ravel())
+    cols = np.unique(np.concatenate([rng.choice(nodes, 12, replace=False), rng.choice(f.nx, 12, replace=False)]))
+    for block, c in (("q", (1, 0, 0, 0, 0)), ("v", (0, 1, 0, 0, 0)), ("z", (0, 0, 0, 1, 0))):
+        _, jac = inst.evaluate(x, v, u=u, modes=modes, t=0.1, c=c, h=h)
+        J = _dense(f, jac)
+        for k in cols:
+            if block in ("q", "v") and k >= f.nq or block == "z" and not f.nq <= k < f.nq + f.nz:
+                continue
+            step = 1e-7
+            xp, xm, vp, vm = x.copy(), x.copy(), v.copy(), v.copy()
+            if block == "v":
+                vp[k] += step
+                vm[k] -= step
+            else:
+                xp[k] += step
+                xm[k] -= step
+            rp = inst.evaluate(xp, vp, u=u, modes=modes, t=0.1, h=h, jacobian=False)[0]
+            rm = inst.evaluate(xm, vm, u=u, modes=modes, t=0.1, h=h, jacobian=False)[0]
+            fd = (rp - rm) / (2 * step)
+            scale = max(np.abs(J[:, k]).max(), 1.0)
+            np.testing.assert_allclose(J[:, k], fd, rtol=1e-4, atol=1e-5 * scale,
+                                       err_msg=f"column {k} ({f.var_names[k]}), d/d{block}, h={h}")
