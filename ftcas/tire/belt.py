@@ -54,6 +54,14 @@ class BeltComponent(Component):
     def free_rim(self) -> bool:
         return bool(self.options.get("free_rim", False))
 
+    def segment_link(self, e: ElementBuilder):
+        """The port to one belt node and the segment it stands for: (node, theta, radius, arc length)."""
+        node = e.port("node", 4 + self.shapes)
+        theta = e.parameter("theta", unit="rad")
+        radius = e.parameter("radius", positive=True)
+        length = e.parameter("length", positive=True, doc="segment arc length")
+        return node, theta, radius, length
+
 
 def dof_names(shapes: int) -> list[str]:
     return list(BASE_DOFS) + [f"a{k + 1}" for k in range(shapes)]
@@ -134,7 +142,7 @@ class BeltNode(BeltComponent):
     """The masses of one belt segment, and the inertial forces of the rotating, moving rim frame."""
 
     def define(self, e: ElementBuilder) -> None:
-        shapes = self.options.get("shapes", 0)
+        shapes = self.shapes
         m = e.parameter("mass", unit="kg", positive=True)
         inertia = e.parameter("rotary_inertia", unit="kg m^2", positive=True)
         theta = e.parameter("theta", unit="rad")
@@ -173,11 +181,8 @@ class Sidewall(BeltComponent):
     """Belt-to-rim springs and dampers of one segment (stiffness per length times segment length)."""
 
     def define(self, e: ElementBuilder) -> None:
-        shapes, width = self.options.get("shapes", 0), self.options["belt_width"]
-        node = e.port("node", 4 + shapes)
-        theta = e.parameter("theta", unit="rad")
-        radius = e.parameter("radius", positive=True)
-        length = e.parameter("length", positive=True, doc="segment arc length")
+        shapes, width = self.shapes, self.options["belt_width"]
+        node, theta, radius, length = self.segment_link(e)
         p = e.input("inflation_pressure", 0.0, unit="Pa")
         stiff = {}
         for name in ("radial", "tangential", "lateral", "torsion"):
@@ -228,11 +233,8 @@ class SidewallMaxwell(BeltComponent):
     """Radial and tangential Maxwell arms (spring k in series with a damper k tau) from belt to rim."""
 
     def define(self, e: ElementBuilder) -> None:
-        shapes = self.options.get("shapes", 0)
-        node = e.port("node", 4 + shapes)
-        theta = e.parameter("theta", unit="rad")
-        radius = e.parameter("radius", positive=True)
-        length = e.parameter("length", positive=True)
+        shapes = self.shapes
+        node, theta, radius, length = self.segment_link(e)
         tau = e.parameter("time_constant", 1e-3, positive=True)
         radial, tangential = polar(node.q, radius)
         force = []
@@ -257,11 +259,8 @@ class SidewallFriction(BeltComponent):
     """
 
     def define(self, e: ElementBuilder) -> None:
-        shapes = self.options.get("shapes", 0)
-        node = e.port("node", 4 + shapes)
-        theta = e.parameter("theta", unit="rad")
-        radius = e.parameter("radius", positive=True)
-        length = e.parameter("length", positive=True)
+        shapes = self.shapes
+        node, theta, radius, length = self.segment_link(e)
         relax = e.parameter("relaxation_time", 1e-4, positive=True)
         radial, tangential = polar(node.q, radius)
         gen = ca.SX.zeros(node.size)
@@ -287,11 +286,8 @@ class RimContact(BeltComponent):
     """Progressive unilateral springs along both rim flanges, against the belt's inner side (misuse)."""
 
     def define(self, e: ElementBuilder) -> None:
-        shapes, width, flanges = self.options.get("shapes", 0), self.options["belt_width"], self.options["rim_width"]
-        node = e.port("node", 4 + shapes)
-        theta = e.parameter("theta", unit="rad")
-        radius = e.parameter("radius", positive=True)
-        length = e.parameter("length", positive=True)
+        shapes, width, flanges = self.shapes, self.options["belt_width"], self.options["rim_width"]
+        node, theta, radius, length = self.segment_link(e)
         rim_radius = e.parameter("rim_radius", positive=True)
         offset = e.parameter("inner_offset", 0.0, min=0.0)
         k = e.parameter("stiffness", 0.0, min=0.0) * length
@@ -311,7 +307,7 @@ class BeltLink(BeltComponent):
     """Between neighbouring nodes a and b: extension, inflation pressure on the chord, twist."""
 
     def define(self, e: ElementBuilder) -> None:
-        shapes = self.options.get("shapes", 0)
+        shapes = self.shapes
         a, b = e.port("a", 4 + shapes), e.port("b", 4 + shapes)
         theta_a, theta_b = e.parameter("theta_a"), e.parameter("theta_b")
         radius = e.parameter("radius", positive=True)
@@ -345,7 +341,7 @@ class BeltJoint(BeltComponent):
     """At a node with neighbours: in-plane bending, out-of-plane bending, bending of the lateral shapes."""
 
     def define(self, e: ElementBuilder) -> None:
-        shapes = self.options.get("shapes", 0)
+        shapes = self.shapes
         prev, node, nxt = (e.port(n, 4 + shapes) for n in ("prev", "node", "next"))
         thetas = [e.parameter(n) for n in ("theta_prev", "theta", "theta_next")]
         radius = e.parameter("radius", positive=True)
