@@ -161,6 +161,9 @@ def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: b
                      normal_damping=v["tread_normal_damping"] * area,
                      tangential_stiffness=v["tread_tangential_stiffness"] * area,
                      tangential_damping=v["tread_tangential_damping"] * area,
+                     normal_progressivity=v["tread_normal_progressivity"] * area,
+                     wlf_c1=v["friction_wlf_c1"], wlf_c2=v["friction_wlf_c2"],
+                     wlf_reference_temperature=v["friction_reference_temperature"],
                      stick_speed=v["stick_speed"], **friction)
     sys.connect(blocks.port("a"), nodes.port("node")[seg])
     sys.connect(blocks.port("b"), nodes.port("node")[nxt])

@@ -91,6 +91,10 @@ TREAD_KEYS = [
     Key("tread_tangential_damping", {F: 1, T: 1, L: -3}, positive=True,
         doc="block shear damping per area (sets the tip's relaxation time d/c)"),
     Key("stick_speed", {L: 1, T: -1}, 0.02, positive=True, doc="a sliding tip sticks again below this slip speed"),
+    Key("tread_normal_progressivity", {F: 1, L: -5}, 0.0, min=0.0, doc="cubic compression term per area"),
+    Key("friction_wlf_c1", {}, 0.0, min=0.0, doc="WLF C1 of the friction master curve (0: no temperature effect)"),
+    Key("friction_wlf_c2", {}, 101.6, positive=True, doc="WLF C2 (K)"),
+    Key("friction_reference_temperature", {}, 293.15, positive=True, doc="tread temperature of the friction data (K)"),
     *[Key(f"mu_{kind}_at_{lvl}_p", {}, min=0.0) for kind in ("adhesion", "max", "sliding", "blocking")
       for lvl in ("low", "med", "high")],
     *[Key(f"{lvl}_ground_pressure", {P: 1}, min=0.0) for lvl in ("low", "med", "high")],

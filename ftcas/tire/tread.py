@@ -53,12 +53,16 @@ class TreadBlock(BeltComponent):
         height = e.parameter("height", unit="m", positive=True, doc="belt line to undeformed tip")
         area = e.parameter("area", unit="m^2", positive=True)
         c_n = e.parameter("normal_stiffness", unit="N/m", positive=True)
+        c_n3 = e.parameter("normal_progressivity", 0.0, unit="N/m^3", min=0.0, doc="cubic compression term")
         d_n = e.parameter("normal_damping", 0.0, unit="N s/m", min=0.0)
         c_t = e.parameter("tangential_stiffness", unit="N/m", positive=True)
         d_t = e.parameter("tangential_damping", unit="N s/m", positive=True)
         stick_speed = e.parameter("stick_speed", 0.02, unit="m/s", positive=True)
         fr = {n: e.parameter(n, min=0.0) for n in friction_parameter_names()}
-        law = _symbolic_law(fr)
+        wlf = (e.parameter("wlf_c1", 0.0, min=0.0, doc="0: friction independent of temperature"),
+               e.parameter("wlf_c2", 101.6, unit="K", positive=True),
+               e.parameter("wlf_reference_temperature", 293.15, unit="K", positive=True))
+        law = _symbolic_law(fr, wlf)
         temperature = e.input("tread_temperature", 293.15, unit="K")
         tip = ca.vertcat(e.mode("tip_x", 0.0), e.mode("tip_y", 0.0))
         sliding = e.mode("sliding", 0.0)
@@ -104,7 +108,7 @@ class TreadBlock(BeltComponent):
         pen_rate = (Hx * v_base[0] + Hy * v_base[1] - v_base[2] + v_road[2]) * n_z
         contact = pen > 0
         e.active_when(pen)        # out of contact a block applies no force: skip it in the step
-        f_n = ca.if_else(contact, ca.fmax(c_n * pen + d_n * pen_rate, 0.0), 0.0)
+        f_n = ca.if_else(contact, ca.fmax(c_n * pen + c_n3 * pen ** 3 + d_n * pen_rate, 0.0), 0.0)
 
         x_base = p_tip0[:2]
         v_rel = v_base[:2] - v_road[:2]
@@ -162,7 +166,7 @@ def _shape_values_symbolic(shapes, y, width):
     return [shape_function(k + 1, xi) for k in range(shapes)]
 
 
-def _symbolic_law(fr: dict):
+def _symbolic_law(fr: dict, wlf):
     """mu(v, p, T) from per-block friction parameters (symbols), the same curve as FrictionLaw."""
     class _Law(FrictionLaw):
         def __post_init__(self):   # values are symbols: checked where they are read
@@ -171,4 +175,6 @@ def _symbolic_law(fr: dict):
     mu = {k: tuple(fr[f"mu_{k}_{lvl}"] for lvl in LEVELS) for k in KINDS}
     pressures = tuple(fr[f"{lvl}_ground_pressure"] for lvl in LEVELS)
     velocities = (fr["max_friction_velocity"], fr["sliding_velocity"], fr["blocking_velocity"])
-    return _Law(mu, pressures, velocities)
+    c1, c2, t_ref = wlf
+    return _Law(mu, pressures, velocities, wlf_c1=c1, wlf_c2=c2, reference_temperature=t_ref,
+                temperature_sensitive=True)
