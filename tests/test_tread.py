@@ -137,3 +137,68 @@ def test_a_load_the_tire_cannot_carry_is_a_clear_error():
         load_deflection(tire, [200000.0])
     with pytest.raises(RigError, match="no \\[FTCAS_TREAD\\] section"):
         load_deflection(Tire.from_file(ROOT / "models" / "validation" / "ring_foundation.tir"), [1000.0])
+
+
+def test_single_friction_element_closed_form():
+    """One block on a stiff belt piece, pressed to F_n and pulled sideways at speed v, then held.
+
+    Stick: F = c v t + d v (spring and damper of the block); break-away when that reaches mu F_n;
+    sliding at mu F_n; held still: it sticks at once, the force stays, the state does not chatter.
+    """
+    from ftcas.modeling.system import System
+    from ftcas.runtime.native import compile_model
+    from ftcas.tire.belt import BeltNode, Sidewall
+    from ftcas.tire.tread import TreadBlock, friction_parameter_names
+    from ftcas.road import FlatRoad
+
+    R, height, mu = 0.3, 0.01, 0.8
+    c, d, c_n = 1.0e5, 20.0, 1.0e6
+    s = System("one_block")
+    half = 0.01
+    theta = np.array([math.pi / 2 - half, math.pi / 2 + half])          # around the bottom of the rim
+    nodes = s.add("belt", BeltNode(), count=2, mass=0.05, rotary_inertia=1e-4, theta=theta, radius=R, gravity=0.0)
+    side = s.add("sidewall", Sidewall(belt_width=0.1), count=2, theta=theta, radius=R, length=0.01,
+                 radial_stiffness=1e10, tangential_stiffness=1e10, lateral_stiffness=1e10, torsion_stiffness=1e8,
+                 radial_damping=1e4, tangential_damping=1e4, lateral_damping=1e4)
+    s.connect(side.port("node"), nodes.port("node"))
+    friction = {n: mu for n in friction_parameter_names() if n.startswith("mu_")}
+    friction.update(low_ground_pressure=1e4, med_ground_pressure=1e5, high_ground_pressure=1e6,
+                    max_friction_velocity=0.5, sliding_velocity=3.0, blocking_velocity=30.0)
+    block = s.add("block", TreadBlock(belt_width=0.1, road=FlatRoad()), theta_a=theta[0], theta_b=theta[1], xi=0.5,
+                  y=0.0, radius=R, height=height, area=1e-4, normal_stiffness=c_n, tangential_stiffness=c,
+                  tangential_damping=d, stick_speed=0.005, **friction)
+    s.connect(block.port("a"), nodes.port("node")[[0]])
+    s.connect(block.port("b"), nodes.port("node")[[1]])
+    for out in ("force_y", "normal_force", "sliding"):
+        s.output(out, block, out)
+    flat = s.flatten()
+    inst = compile_model(flat).instance()
+    z = R + height - 1e-3                                  # about 1 mm compression at the block
+    u = inst.inputs
+    u[flat.input_names.index("rim_pos_z")] = z
+    inst.reset(u=u)
+    inst.update_modes()
+    inst.static_equilibrium()
+    inst.update_modes()
+    f_n = inst.outputs()[1][flat.global_output_names.index("normal_force")]
+    assert f_n == pytest.approx(c_n * 1e-3, rel=0.02)
+    inst.initialize()
+    h, v, n_move, n_hold = 1e-4, 0.2, 1500, 500
+    t = h * np.arange(1, n_move + n_hold + 1)
+    U = np.tile(inst.inputs, (len(t), 1))
+    U[:, flat.input_names.index("rim_pos_y")] = v * np.minimum(t, n_move * h)
+    U[:, flat.input_names.index("rim_vel_y")] = np.where(t <= n_move * h, v, 0.0)
+    res = inst.simulate(len(t), h, u=U, record_x=False, record_outputs="global")
+    fy = -res.output("force_y")
+    sliding = res.output("sliding")
+    limit = mu * f_n
+    t_break = (limit - d * v) / (c * v)
+    stick = t < 0.9 * t_break
+    np.testing.assert_allclose(fy[stick], c * v * t[stick] + d * v, rtol=2e-3, atol=1e-3 * limit)
+    first_slide = t[np.argmax(sliding > 0.5)]
+    assert first_slide == pytest.approx(t_break, abs=3 * h)
+    sliding_phase = (t > 1.2 * t_break) & (t < n_move * h)
+    np.testing.assert_allclose(fy[sliding_phase], limit, rtol=5e-3)
+    held = t > n_move * h + 20 * h
+    assert np.all(sliding[held] == 0)
+    assert np.ptp(fy[held]) < 1e-6 * limit
