@@ -141,9 +141,9 @@ def test_bad_bench_counts():
     assert_user_error(ftcas("bench", "step", "--counts", "60,x"))
 
 
-def test_demo_smoke(tmp_path):
+def test_demo_mechanism_smoke(tmp_path):
     out = tmp_path / "demo"
-    proc = ftcas("demo", "--json", "--out", out, timeout=300)
+    proc = ftcas("demo", "--mechanism", "--json", "--out", out, timeout=300)
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout)
     models = {m["model"]: m for m in result["models"]}
@@ -161,3 +161,22 @@ def test_demo_smoke(tmp_path):
         assert data[:8] == PNG_MAGIC and len(data) > 1000
     assert {Path(p).name for p in result["plots"].values()} == {"chain_response.png", "ring_spectrum.png",
                                                                  "ring_sparsity.png"}
+
+
+def test_demo_runs_the_default_tire(tmp_path):
+    out = tmp_path / "tire_demo"
+    proc = ftcas("demo", "--json", "--out", out, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads(proc.stdout)
+    tire = result["tire"]
+    assert tire["model"].endswith("passenger_205_55R16.tir")
+    assert 600 < tire["cornering_stiffness_n_per_deg"] < 1100
+    assert 0.08 < tire["footprint_mm"][0] / 1e3 < 0.2
+    assert tire["cleat_peak_n"]["fz"] > 100
+    assert [p["alpha_deg"] for p in tire["slip"]] == [0.0, 1.0, 2.0, 4.0, 8.0]
+    assert all(p["fy_n"] < 0 for p in tire["slip"][1:])
+    for path in result["plots"].values():
+        data = Path(path).read_bytes()
+        assert data[:8] == PNG_MAGIC and len(data) > 1000
+    assert {Path(p).name for p in result["plots"].values()} == {"modes.png", "static.png", "footprint.png",
+                                                                 "slip.png", "cleat.png"}

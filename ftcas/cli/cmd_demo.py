@@ -1,10 +1,13 @@
-"""``ftcas demo``: the mechanism end to end on its two examples, with plots.
+"""``ftcas demo``: the default tire through its rigs, with plots and a summary table.
 
-Until the tire components land this runs the spring chain (n = 10) and the ring of masses
-(n = 60, the prototype of the belt): flatten, generate + compile C, displace the first mass by
-1 mm, simulate 1 s at h = 1e-4 s with average-acceleration Newmark (no numerical damping), then
-plot what a dynamics engineer checks first: the response and the energy balance of the chain,
-and the spectrum of a ring segment against the analytic ring frequencies
+The default passenger tire (models/passenger_205_55R16.tir) with demo numerics (60 segments,
+3 lateral shapes, 24 blocks per segment, so the whole demo takes about a minute on two cores):
+modes on a fixed rim, load-deflection on a flat plate, the footprint at 4 kN, a slip-angle sweep
+on a flat track at 36 km/h and a 10 mm cleat at 36 km/h.
+
+``ftcas demo --mechanism`` runs the generic mechanism instead: the spring chain (n = 10) and the
+ring of masses (n = 60), displaced by 1 mm and simulated for 1 s at h = 1e-4 s with
+average-acceleration Newmark, with their response, energy balance and spectrum against
 
     omega_j^2 = (k_f + 4 k sin^2(j pi / n)) / m,   j = 0 .. n/2.
 """
@@ -17,7 +20,8 @@ from pathlib import Path
 
 from .common import add_json_flag, example_path, load_model, print_json, stderr_console, stdout_console
 
-HELP = "run the example models end to end and write plots (spring chain, ring of masses)"
+HELP = "run the default tire through modes, static, footprint, slip and cleat rigs and write plots"
+DEMO_NUMERICS = {"segments": 60, "shapes": 3, "blocks": 24, "strips": 8}
 H = 1e-4
 DURATION = 1.0
 DISPLACEMENT = 1e-3
@@ -26,11 +30,12 @@ DISPLACEMENT = 1e-3
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "demo", help=HELP,
-        description=HELP + f": compile, displace the first mass by {DISPLACEMENT * 1e3:g} mm, simulate "
-                           f"{DURATION:g} s at h = {H:g} s (average-acceleration Newmark), write PNG plots and "
-                           "print a summary. The tire itself is not in the demo yet.")
+        description=HELP + " (demo numerics: 60 segments, 3 shapes, 24 blocks per segment); --mechanism runs "
+                           "the spring chain and ring of masses instead.")
     p.add_argument("--out", type=Path, default=Path("out/demo"), metavar="DIR",
                    help="directory for the plots (default out/demo)")
+    p.add_argument("--mechanism", action="store_true",
+                   help=f"the generic mechanism: spring chain and ring of masses, {DURATION:g} s at h = {H:g} s")
     add_json_flag(p)
     p.set_defaults(run=run)
 
@@ -95,6 +100,88 @@ def _simulate(stages: _Stages, name: str, options: dict, first_array: str):
 
 
 def run(args: argparse.Namespace) -> int:
+    return run_mechanism(args) if args.mechanism else run_tire(args)
+
+
+def run_tire(args: argparse.Namespace) -> int:
+    from ..rigs.loading import footprint, load_deflection
+    from ..rigs.modes import tire_modes
+    from ..rigs.rolling import RollingCase, cleat_run, free_rolling_radius, roll
+    from ..road import Cleat
+    from ..tire.model import Tire
+    from .cmd_rig import footprint_plot, static_plot
+    from .plots import cleat_plot, slip_plot, tire_modes_plot
+
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    path = Path(__file__).resolve().parents[2] / "models" / "passenger_205_55R16.tir"
+    plots, figures = {}, {}
+    with _Stages() as stages:
+        tire = Tire.from_file(path, **DEMO_NUMERICS)
+        _, t_comp = stages.run("tire: generate + compile C", lambda: tire.compiled)
+        modes, _ = stages.run("modes on a fixed rim (up to 200 Hz)", tire_modes, tire, 0.0, 200.0)
+        plots["modes"] = tire_modes_plot(modes, tire.theta, tire.dof_names, tire.params.belt_width,
+                                         f"{tire.name}: modes on a fixed rim", out / "modes.png")
+        points, _ = stages.run("static: load-deflection 2, 4, 6 kN", load_deflection, tire, [2000, 4000, 6000])
+        plots["static"] = static_plot(tire, points, out / "static.png")
+        fp, _ = stages.run("footprint at 4 kN", footprint, tire, 4000.0)
+        plots["footprint"] = footprint_plot(tire, fp, out / "footprint.png")
+        speed = 10.0
+        radius, _ = stages.run("free rolling radius at 36 km/h", free_rolling_radius, tire, speed, 4000.0)
+        alphas = [0.0, 1.0, 2.0, 4.0, 8.0]
+        slip = []
+        for a in alphas:
+            r, _ = stages.run(f"slip: alpha = {a:g} deg", roll, tire, RollingCase(speed, alpha_deg=a, load=4000.0),
+                              0.3, 2e-4, radius)
+            slip.append({"alpha_deg": a, **r.steady()})
+        plots["slip"] = slip_plot(slip, f"{tire.name}: side slip at 4 kN, {3.6 * speed:.0f} km/h", out / "slip.png")
+        cleat_tire = Tire(tire.params, name=f"{tire.name}_cleat", road=Cleat(x0=1.0, height_m=0.01, width=0.02))
+        cleat, _ = stages.run("cleat 10 x 20 mm at 36 km/h", cleat_run, cleat_tire, speed, 4000.0)
+        plots["cleat"] = cleat_plot([cleat], f"{tire.name}: 10 x 20 mm cleat, fixed axle, 4 kN", out / "cleat.png")
+    low = [m for m in modes if m.frequency_hz > 1.0]
+    c_fa = -next(p for p in slip if p["alpha_deg"] == 1.0)["fy_n"]
+    trail = next(p for p in slip if p["alpha_deg"] == 1.0)["mz_nm"] / c_fa
+    figures = {
+        "model": str(path), "numerics": DEMO_NUMERICS, "unknowns": tire.flat.nx,
+        "blocks": int(tire.flat.layout("tread").count), "compile_s": t_comp, "cached": tire.compiled.cached,
+        "first_modes_hz": {f"{m.plane} n={m.n} {m.label}": round(m.frequency_hz, 1) for m in low[:6]},
+        "deflection_mm": {f"{p.load_n:.0f} N": round(1e3 * p.deflection_m, 2) for p in points},
+        "footprint_mm": [round(1e3 * fp.length_m, 1), round(1e3 * fp.width_m, 1)],
+        "rolling_radius_m": radius, "cornering_stiffness_n_per_deg": c_fa, "trail_mm": 1e3 * trail,
+        "slip": slip, "cleat_peak_n": {"fx": cleat.peak_fx_n, "fz": cleat.peak_fz_n},
+    }
+    result = {"out": str(out), "tire": figures, "plots": {k: str(v) for k, v in plots.items()},
+              "total_s": time.perf_counter() - start}
+    if args.json:
+        print_json(result)
+        return 0
+    from rich.table import Table
+    table = Table(title=f"ftcas demo: {tire.name} ({', '.join(f'{k} {v}' for k, v in DEMO_NUMERICS.items())})",
+                  title_justify="left")
+    table.add_column("figure")
+    table.add_column("value", justify="right")
+    for name, value in figures["first_modes_hz"].items():
+        table.add_row(f"mode {name}", f"{value:.1f} Hz")
+    for name, value in figures["deflection_mm"].items():
+        table.add_row(f"deflection at {name}", f"{value:.2f} mm")
+    table.add_row("footprint at 4 kN (length x width)", f"{figures['footprint_mm'][0]:.0f} x "
+                  f"{figures['footprint_mm'][1]:.0f} mm")
+    table.add_row("free rolling radius (36 km/h)", f"{1e3 * radius:.1f} mm")
+    table.add_row("cornering stiffness at 4 kN", f"{c_fa:.0f} N/deg")
+    table.add_row("pneumatic trail at 1 deg", f"{1e3 * trail:.1f} mm")
+    for p in slip[1:]:
+        table.add_row(f"Fy, Mz at {p['alpha_deg']:g} deg", f"{p['fy_n']:.0f} N, {p['mz_nm']:.1f} N m")
+    table.add_row("cleat peaks Fx, Fz (fixed axle)", f"{cleat.peak_fx_n:.0f} N, {cleat.peak_fz_n:.0f} N")
+    con = stdout_console()
+    con.print(table)
+    for name, p in result["plots"].items():
+        con.print(f"plot {name}: {p}")
+    con.print(f"total {result['total_s']:.1f} s (ISO 8855 / TYDEX W-frame forces, road on tire)")
+    return 0
+
+
+def run_mechanism(args: argparse.Namespace) -> int:
     import numpy as np
 
     from .plots import chain_response_plot, sparsity_plot, spectrum_plot

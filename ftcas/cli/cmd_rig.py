@@ -1,10 +1,18 @@
-"""``ftcas rig static|footprint|slip MODEL.tir``: virtual test rigs of a tire with tread.
+"""``ftcas rig static|footprint|slip|stiffness|cleat|rolling-resistance|parking|run MODEL.tir``: virtual
+test rigs of a tire with tread.
 
 * ``static``: vertical load-deflection on a flat plate (:func:`ftcas.rigs.loading.load_deflection`);
 * ``footprint``: contact length, width, area and pressure image at one load
   (:func:`ftcas.rigs.loading.footprint`);
 * ``slip``: steady forces and moments on a flat track at slip angles and slip ratios
-  (:func:`ftcas.rigs.rolling.roll`), kappa measured from the free-rolling radius.
+  (:func:`ftcas.rigs.rolling.roll`), kappa measured from the free-rolling radius;
+* ``stiffness``: static vertical, longitudinal, lateral and torsional stiffness of the loaded, standing
+  tire (:func:`ftcas.rigs.loading.stiffness`);
+* ``cleat``: fixed-axle roll over a cleat, hub forces and their spectra (:func:`ftcas.rigs.rolling.cleat_run`);
+* ``rolling-resistance``: coefficient of the undriven wheel at speeds
+  (:func:`ftcas.rigs.rolling.rolling_resistance`);
+* ``parking``: bore torque of the standing wheel steered about the vertical (:func:`ftcas.rigs.rolling.parking`);
+* ``run``: a rim motion from a CSV file (position, yaw, camber, spin rate), every global output to a CSV file.
 
 Forces and moments are in the ISO/TYDEX W frame (contact point, x along the wheel heading, z up,
 from the road on the tire): a positive slip angle gives a negative lateral force.
@@ -20,8 +28,13 @@ from .cmd_modes import DEFAULT_TIRE, add_discretisation_flags, positive_float
 from .common import UserError, _short, add_json_flag, figure_path, positive_int, print_json, stderr_console, \
     stdout_console
 
-HELP = "virtual test rigs of a tire with tread: static load-deflection, footprint, slip (flat track)"
+HELP = ("virtual test rigs of a tire with tread: static load-deflection, footprint, slip (flat track), stiffness, "
+        "cleat, rolling resistance, parking, prescribed rim motion")
 ALPHA_MAX, KAPPA_MAX, CAMBER_MAX = 30.0, 1.0, 60.0
+PARKING_MAX = 45.0              # deg: largest parking steer angle
+CLEAT_X0 = 1.0                  # m: cleat centre on the road of the cleat rig
+MAX_SAMPLES, MAX_PARKING_SAMPLES, SPECTRUM_FMAX, PLOT_FMAX = 2000, 500, 300.0, 250.0
+MOTION_COLUMNS = ("t", "x", "y", "z", "yaw_deg", "camber_deg", "spin_rate")
 RAMP = 0.05                     # s: speed ramp of ftcas.rigs.rolling.trajectory
 KPA = 1.0e3
 FORCE_KEYS = ("fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm")     # W frame, per slip point
@@ -77,6 +90,21 @@ def kappa_list(text: str) -> list[float]:
     return values
 
 
+def speed_list(text: str) -> list[float]:
+    values = _list(text, "speeds in m/s")
+    bad = [v for v in values if v <= 0]
+    if bad:
+        raise argparse.ArgumentTypeError(f"speeds must be > 0 m/s, got {bad[0]:g}")
+    return values
+
+
+def parking_angle(text: str) -> float:
+    value = _number(text)
+    if not 0 < value <= PARKING_MAX:
+        raise argparse.ArgumentTypeError(f"steering angle {value:g} deg outside (0, {PARKING_MAX:g}] deg")
+    return value
+
+
 def camber_value(text: str) -> float:
     value = _number(text)
     if abs(value) > CAMBER_MAX:
@@ -87,20 +115,20 @@ def camber_value(text: str) -> float:
 # -- the command ------------------------------------------------------------------------------
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "rig", help=HELP, description=HELP + ". The tire needs a [FTCAS_TREAD] section. Not yet available: "
-        "stiffness, cleat, rolling-resistance, parking and run rigs.",
+        "rig", help=HELP, description=HELP + ". The tire needs a [FTCAS_TREAD] section.",
         epilog="examples: ftcas rig static models/passenger_205_55R16.tir --load 2000,4000,6000 --plot static.png; "
                "ftcas rig slip models/validation/brush_limit.tir --alpha 1,2,4 --load 4000 --plot slip.png")
     sub = p.add_subparsers(dest="rig", metavar="RIG", title="rigs", required=True)
 
-    common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("model", metavar="MODEL", help="tire property file (.tir) with a [FTCAS_TREAD] section")
-    add_discretisation_flags(common)
-    common.add_argument("--blocks", type=positive_int, metavar="B",
-                        help="tread blocks per segment (default: the file's blocks_per_segment)")
+    base = argparse.ArgumentParser(add_help=False)
+    base.add_argument("model", metavar="MODEL", help="tire property file (.tir) with a [FTCAS_TREAD] section")
+    add_discretisation_flags(base)
+    base.add_argument("--blocks", type=positive_int, metavar="B",
+                      help="tread blocks per segment (default: the file's blocks_per_segment)")
+    add_json_flag(base)
+    common = argparse.ArgumentParser(add_help=False, parents=[base])
     common.add_argument("--plot", metavar="PNG", type=figure_path,
                         help="write a figure (.png; .pdf and .svg work too)")
-    add_json_flag(common)
 
     s = sub.add_parser("static", parents=[common], help="vertical load-deflection on a flat plate",
                        description="Lower the rim onto a flat plate in small static steps and report the "
@@ -141,6 +169,68 @@ def register(subparsers) -> None:
     # "--alpha -4,-2,2": let argparse take a comma-separated list of numbers starting with '-' as a value
     r._negative_number_matcher = re.compile(r"^-\d*\.?\d+(e[-+]?\d+)?(,-?\d*\.?\d+(e[-+]?\d+)?)*,?$", re.I)
     r.set_defaults(run=run_slip)
+
+    k = sub.add_parser("stiffness", parents=[base], help="static vertical, longitudinal, lateral, torsional stiffness",
+                       description="Press the tire onto a flat plate to the load, then displace the rim by 1 mm "
+                                   "along x and y and turn it by 0.01 rad about the vertical (tread tips stick) and "
+                                   "report force over displacement; vertical: secant over load +/- 10 %%.",
+                       epilog="example: ftcas rig stiffness models/passenger_205_55R16.tir --load 4000")
+    k.add_argument("--load", type=load_value, default=4000.0, metavar="F", help="vertical load in N (default 4000)")
+    k.set_defaults(run=run_stiffness)
+
+    c = sub.add_parser("cleat", parents=[common], help="roll over a cleat at fixed axle height: hub forces, spectra",
+                       description=f"Roll the tire at fixed axle height (from a static press to the load) over a "
+                                   f"rectangular cleat across the road at x = {CLEAT_X0:g} m, once per speed, and "
+                                   f"report the hub forces (force of the tire on the rim) from 0.3 m before to "
+                                   f"0.4 m after the cleat, their peak change and amplitude spectra; --plot draws "
+                                   f"Fx and Fz versus time and their spectra up to {PLOT_FMAX:g} Hz.",
+                       epilog="example: ftcas rig cleat models/passenger_205_55R16.tir --speeds 10,20 "
+                              "--height 0.01 --width 0.02 --plot cleat.png")
+    c.add_argument("--speeds", type=speed_list, default=[10.0, 20.0], metavar="V,...",
+                   help="speeds in m/s (default 10,20)")
+    c.add_argument("--height", type=positive_float, default=0.01, metavar="M", help="cleat height in m (default 0.01)")
+    c.add_argument("--width", type=positive_float, default=0.02, metavar="M", help="cleat width in m (default 0.02)")
+    c.add_argument("--load", type=load_value, default=4000.0, metavar="F", help="vertical load in N (default 4000)")
+    c.add_argument("--step", type=positive_float, default=2e-4, metavar="H", help="time step in s (default 2e-4)")
+    c.set_defaults(run=run_cleat)
+
+    rr = sub.add_parser("rolling-resistance", parents=[common], help="rolling resistance coefficient versus speed",
+                        description="Roll the undriven tire (zero axle torque, found from two runs around the "
+                                    "free-rolling spin) on a flat track at each speed and report the rolling "
+                                    "resistance coefficient -Fx / Fz; --plot draws it (N/kN) versus speed (km/h).",
+                        epilog="example: ftcas rig rolling-resistance models/passenger_205_55R16.tir "
+                               "--speeds 10,22.2,33.3 --plot rr.png")
+    rr.add_argument("--speeds", type=speed_list, default=[10.0, 22.2, 33.3], metavar="V,...",
+                    help="speeds in m/s (default 10,22.2,33.3)")
+    rr.add_argument("--load", type=load_value, default=4000.0, metavar="F", help="vertical load in N (default 4000)")
+    rr.set_defaults(run=run_rolling_resistance)
+
+    pk = sub.add_parser("parking", parents=[common], help="bore torque at standstill (steering the standing wheel)",
+                        description="Press the tire onto a flat plate to the load and steer the standing wheel "
+                                    "about the vertical axis at a constant rate (1 s to the angle) and report the "
+                                    "aligning (bore) torque Mz; --plot draws Mz versus steering angle.",
+                        epilog="example: ftcas rig parking models/passenger_205_55R16.tir --angle 15 --plot parking.png")
+    pk.add_argument("--load", type=load_value, default=4000.0, metavar="F", help="vertical load in N (default 4000)")
+    pk.add_argument("--angle", type=parking_angle, default=15.0, metavar="DEG",
+                    help=f"steering angle in deg, in (0, {PARKING_MAX:g}] (default 15)")
+    pk.set_defaults(run=run_parking)
+
+    m = sub.add_parser("run", parents=[common], help="prescribed rim motion from a CSV file, outputs to a CSV file",
+                       description="Drive the rim along a motion read from a CSV file (header line and columns "
+                                   "t,x,y,z,yaw_deg,camber_deg,spin_rate: s, m, m, m, deg, deg, rad/s; increasing "
+                                   "t; rim centre in the global frame; rotation Rz(yaw) Rx(camber) Ry(spin)), "
+                                   "interpolated linearly at the time step, starting from a static equilibrium at "
+                                   "the first row's pose, and write t and every global output to a CSV file "
+                                   "(units in a '#' comment line); --plot draws the road forces versus time.",
+                       epilog="example: ftcas rig run models/passenger_205_55R16.tir --motion motion.csv "
+                              "--road cleat:height=0.01,width=0.02,x0=1.0 --out outputs.csv")
+    m.add_argument("--motion", required=True, metavar="CSV", help="rim motion (t,x,y,z,yaw_deg,camber_deg,spin_rate)")
+    m.add_argument("--step", type=positive_float, default=2e-4, metavar="H", help="time step in s (default 2e-4)")
+    m.add_argument("--road", default="flat", metavar="SPEC",
+                   help="road spec (ftcas.road.surfaces.road_from_spec): flat (default), "
+                        "cleat:height=..,width=..,x0=.., sine:amplitude=..,wavelength=.., drum:radius=.., ...")
+    m.add_argument("--out", required=True, metavar="CSV", help="output CSV file (t and every global output)")
+    m.set_defaults(run=run_motion)
 
 
 def load_tread_tire(args):
@@ -359,4 +449,402 @@ def slip_plot(tire, args, points, path):
             ax.legend(fontsize=8)
     fig.suptitle(f"{tire.name}: flat track, Fz = {args.load:g} N, V = {args.speed:g} m/s, "
                  f"camber {args.camber:g}° (ISO/TYDEX W frame)", fontsize=10)
+    return _save(fig, path)
+
+
+# -- helpers of the rigs below ----------------------------------------------------------------
+def _stride(n: int, most: int) -> slice:
+    """Every k-th sample so that at most ``most`` remain."""
+    return slice(None, None, max(1, -(-n // most)))
+
+
+def _with_road(tire, road):
+    """The same tire (parameters, discretisation, name) on another road."""
+    from ..tire.model import Tire
+    return Tire(tire.params, name=tire.name, source=tire.source, road=road)
+
+
+def _progress(err):
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                    console=err)
+
+
+# -- stiffness --------------------------------------------------------------------------------
+def run_stiffness(args: argparse.Namespace) -> int:
+    from ..rigs.loading import stiffness
+
+    tire = load_tread_tire(args)
+    err = stderr_console()
+    _header(err, tire, "stiffness")
+    with err.status("pressing onto the plate and displacing the rim..."):
+        k = _rig(stiffness, tire, args.load)
+    out = {"model": str(args.model), "load_n": k.load_n, "vertical_n_per_m": k.vertical_n_per_m,
+           "longitudinal_n_per_m": k.longitudinal_n_per_m, "lateral_n_per_m": k.lateral_n_per_m,
+           "torsional_nm_per_rad": k.torsional_nm_per_rad}
+    if args.json:
+        print_json(out)
+        return 0
+    from rich.table import Table
+    con = stdout_console()
+    con.print(f"[bold]{tire.name}[/bold]  ({args.model})")
+    table = Table(title=f"static stiffness at {k.load_n:g} N, standing on a flat plate", title_justify="left")
+    for col in ("direction", "stiffness", "", "unit"):
+        table.add_column(col, justify="right" if col != "direction" else "left")
+    for label, value in (("vertical", k.vertical_n_per_m), ("longitudinal", k.longitudinal_n_per_m),
+                         ("lateral", k.lateral_n_per_m)):
+        table.add_row(label, f"{value:.4g} N/m", f"{value / 1e3:.1f}", "kN/m")
+    table.add_row("torsional (yaw)", f"{k.torsional_nm_per_rad:.4g} N m/rad",
+                  f"{k.torsional_nm_per_rad * math.pi / 180:.1f}", "N m/deg")
+    con.print(table)
+    return 0
+
+
+# -- cleat ------------------------------------------------------------------------------------
+def run_cleat(args: argparse.Namespace) -> int:
+    from ..road.surfaces import Cleat
+    from ..rigs.rolling import cleat_run
+
+    tire = _with_road(load_tread_tire(args), Cleat(x0=CLEAT_X0, height_m=args.height, width=args.width))
+    err = stderr_console()
+    _header(err, tire, f"cleat ({1e3 * args.height:g} x {1e3 * args.width:g} mm)")
+    results = []
+    with _progress(err) as progress:
+        task = progress.add_task("building the tire on the cleat road", total=len(args.speeds))
+        tire.compiled
+        for v in args.speeds:
+            progress.update(task, description=f"V = {v:g} m/s")
+            results.append(_rig(cleat_run, tire, v, args.load, args.step))
+            progress.advance(task)
+    if args.plot:
+        err.print(f"wrote {cleat_plot(tire, args, results, args.plot)}")
+    if args.json:
+        runs = []
+        for r in results:
+            ts, fs = _stride(len(r.t), MAX_SAMPLES), r.frequency_hz <= SPECTRUM_FMAX
+            runs.append({"speed_mps": r.speed_mps, "peak_fx_n": r.peak_fx_n, "peak_fz_n": r.peak_fz_n,
+                         "t": r.t[ts], "fx_n": r.fx_n[ts], "fz_n": r.fz_n[ts],
+                         "frequency_hz": r.frequency_hz[fs], "fx_spectrum": r.fx_spectrum[fs],
+                         "fz_spectrum": r.fz_spectrum[fs]})
+        print_json({"model": str(args.model), "cleat": {"height_m": args.height, "width_m": args.width},
+                    "runs": runs})
+        return 0
+    from rich.table import Table
+    con = stdout_console()
+    con.print(f"[bold]{tire.name}[/bold]  ({args.model})")
+    table = Table(title=f"cleat {1e3 * args.height:g} mm high, {1e3 * args.width:g} mm wide, load {args.load:g} N, "
+                        "fixed axle: hub force change", title_justify="left")
+    for col in ("speed (m/s)", "speed (km/h)", "Fz before (N)", "peak dFx (N)", "peak dFz (N)", "window (ms)",
+                "spectrum step (Hz)"):
+        table.add_column(col, justify="right")
+    for r in results:
+        table.add_row(f"{r.speed_mps:g}", f"{3.6 * r.speed_mps:.0f}", f"{r.fz_n[0]:.0f}", f"{r.peak_fx_n:.0f}",
+                      f"{r.peak_fz_n:.0f}", f"{1e3 * (r.t[-1] - r.t[0]):.0f}",
+                      f"{r.frequency_hz[1] if len(r.frequency_hz) > 1 else float('nan'):.1f}")
+    con.print(table)
+    return 0
+
+
+def cleat_plot(tire, args, results, path):
+    from .plots import _figure, _save
+
+    fig = _figure(10.0, 7.0)
+    axes = fig.subplots(2, 2)
+    for r in results:
+        label = f"V = {r.speed_mps:g} m/s ({3.6 * r.speed_mps:.0f} km/h)"
+        axes[0, 0].plot(1e3 * r.t, r.fx_n, linewidth=0.9, label=label)
+        axes[0, 1].plot(1e3 * r.t, r.fz_n, linewidth=0.9, label=label)
+        keep = r.frequency_hz <= PLOT_FMAX
+        axes[1, 0].plot(r.frequency_hz[keep], r.fx_spectrum[keep], linewidth=0.9, label=label)
+        axes[1, 1].plot(r.frequency_hz[keep], r.fz_spectrum[keep], linewidth=0.9, label=label)
+    for ax, ylabel in ((axes[0, 0], "hub force Fx (N)"), (axes[0, 1], "hub force Fz (N)")):
+        ax.set_xlabel("time from 0.3 m before the cleat (ms)")
+        ax.set_ylabel(ylabel)
+    for ax, ylabel in ((axes[1, 0], "|Fx(f)| (N)"), (axes[1, 1], "|Fz(f)| (N)")):
+        ax.set_xlim(0, PLOT_FMAX)
+        ax.set_ylim(bottom=0)
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_ylabel(ylabel)
+    for ax in axes.flat:
+        ax.grid(True, linewidth=0.3)
+        if len(results) > 1:
+            ax.legend(fontsize=7)
+    fig.suptitle(f"{tire.name}: cleat test, {1e3 * args.height:g} x {1e3 * args.width:g} mm cleat, fixed axle at "
+                 f"Fz = {args.load:g} N (hub forces: tire on rim; spectra of the change, Hann window)", fontsize=10)
+    return _save(fig, path)
+
+
+# -- rolling resistance -----------------------------------------------------------------------
+def run_rolling_resistance(args: argparse.Namespace) -> int:
+    from ..rigs.rolling import rolling_resistance
+
+    tire = load_tread_tire(args)
+    err = stderr_console()
+    _header(err, tire, "rolling-resistance")
+    points = []
+    with _progress(err) as progress:
+        task = progress.add_task("rolling", total=len(args.speeds))
+        for v in args.speeds:
+            progress.update(task, description=f"V = {v:g} m/s")
+            points += _rig(rolling_resistance, tire, [v], args.load)
+            progress.advance(task)
+    if args.plot:
+        err.print(f"wrote {rolling_resistance_plot(tire, args, points, args.plot)}")
+    if args.json:
+        print_json({"model": str(args.model), "load_n": args.load,
+                    "points": [{"speed_mps": p.speed_mps, "coefficient": p.coefficient} for p in points]})
+        return 0
+    from rich.table import Table
+    con = stdout_console()
+    con.print(f"[bold]{tire.name}[/bold]  ({args.model})")
+    table = Table(title=f"rolling resistance of the undriven wheel at {args.load:g} N, flat track",
+                  title_justify="left")
+    for col in ("speed (m/s)", "speed (km/h)", "coefficient (-)", "N/kN", "Fx (N)", "Fz (N)"):
+        table.add_column(col, justify="right")
+    for p in points:
+        table.add_row(f"{p.speed_mps:g}", f"{3.6 * p.speed_mps:.0f}", f"{p.coefficient:.5f}",
+                      f"{1e3 * p.coefficient:.2f}", f"{p.fx_n:.1f}", f"{p.fz_n:.0f}")
+    con.print(table)
+    return 0
+
+
+def rolling_resistance_plot(tire, args, points, path):
+    from .plots import _figure, _save
+
+    fig = _figure(6.0, 4.5)
+    ax = fig.add_subplot()
+    pts = sorted(points, key=lambda p: p.speed_mps)
+    ax.plot([3.6 * p.speed_mps for p in pts], [1e3 * p.coefficient for p in pts], "-o", markersize=4,
+            linewidth=1.2, color="tab:blue")
+    ax.set_xlabel("speed (km/h)")
+    ax.set_ylabel("rolling resistance coefficient (N/kN)")
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.grid(True, linewidth=0.3)
+    ax.set_title(f"{tire.name}: rolling resistance, Fz = {args.load:g} N, undriven wheel", fontsize=10)
+    return _save(fig, path)
+
+
+# -- parking ----------------------------------------------------------------------------------
+def run_parking(args: argparse.Namespace) -> int:
+    from ..rigs.rolling import parking
+
+    tire = load_tread_tire(args)
+    err = stderr_console()
+    _header(err, tire, "parking")
+    with err.status(f"steering the standing wheel to {args.angle:g} deg..."):
+        res = _rig(parking, tire, args.load, args.angle)
+    if args.plot:
+        err.print(f"wrote {parking_plot(tire, args, res, args.plot)}")
+    if args.json:
+        s = _stride(len(res.angle_deg), MAX_PARKING_SAMPLES)
+        print_json({"model": str(args.model), "load_n": args.load, "max_torque_nm": res.max_torque_nm,
+                    "angle_deg": res.angle_deg[s], "mz_nm": res.mz_nm[s]})
+        return 0
+    con = stdout_console()
+    con.print(f"[bold]{tire.name}[/bold]  ({args.model})")
+    con.print(f"parking: load {args.load:g} N, steered to {args.angle:g} deg in 1 s; largest bore torque "
+              f"|Mz| {res.max_torque_nm:.1f} N m, at the end {res.mz_nm[-1]:.1f} N m")
+    return 0
+
+
+def parking_plot(tire, args, res, path):
+    from .plots import _figure, _save
+
+    fig = _figure(6.0, 4.5)
+    ax = fig.add_subplot()
+    ax.plot(res.angle_deg, res.mz_nm, linewidth=1.2, color="tab:blue")
+    ax.axhline(0, color="0.5", linewidth=0.6)
+    ax.set_xlabel("steering angle (deg)")
+    ax.set_ylabel("bore torque Mz (N m)")
+    ax.set_xlim(left=0)
+    ax.grid(True, linewidth=0.3)
+    ax.set_title(f"{tire.name}: parking, Fz = {args.load:g} N, max |Mz| {res.max_torque_nm:.0f} N m", fontsize=10)
+    return _save(fig, path)
+
+
+# -- run: prescribed rim motion ---------------------------------------------------------------
+def read_motion(path: Path):
+    """Columns of a motion CSV (dict name -> array over rows); every mistake a UserError naming file and line."""
+    import numpy as np
+
+    hint = f"a header line '{','.join(MOTION_COLUMNS)}' then one row of numbers per time, t increasing"
+    if not path.exists():
+        raise UserError(f"{path}: no such motion file", hint=hint)
+    if path.is_dir():
+        raise UserError(f"{path}: is a directory, not a motion file", hint=hint)
+    try:
+        lines = path.read_text().splitlines()
+    except UnicodeDecodeError:
+        raise UserError(f"{path}: not a text file", hint=hint) from None
+    rows = [(i, line) for i, line in enumerate(lines, 1) if line.strip() and not line.lstrip().startswith("#")]
+    if not rows:
+        raise UserError(f"{path}: empty (no header line)", hint=hint)
+    head_line, head = rows[0]
+    names = [n.strip() for n in head.split(",")]
+    missing = [c for c in MOTION_COLUMNS if c not in names]
+    if missing:
+        raise UserError(f"{path}:{head_line}: header has no column {', '.join(map(repr, missing))} "
+                        f"(got {', '.join(names)})", hint=hint)
+    index = [names.index(c) for c in MOTION_COLUMNS]
+    data = []
+    for lineno, line in rows[1:]:
+        fields = [f.strip() for f in line.split(",")]
+        if len(fields) != len(names):
+            raise UserError(f"{path}:{lineno}: {len(fields)} fields, the header has {len(names)}", hint=hint)
+        row = []
+        for c, i in zip(MOTION_COLUMNS, index):
+            try:
+                value = float(fields[i])
+            except ValueError:
+                raise UserError(f"{path}:{lineno}: column {c}: {fields[i]!r} is not a number", hint=hint) from None
+            if not math.isfinite(value):
+                raise UserError(f"{path}:{lineno}: column {c}: {fields[i]!r} is not a finite number", hint=hint)
+            row.append(value)
+        if data and row[0] <= data[-1][1][0]:
+            raise UserError(f"{path}:{lineno}: t = {row[0]:g} s does not increase (previous row t = "
+                            f"{data[-1][1][0]:g} s)", hint=hint)
+        data.append((lineno, row))
+    if len(data) < 2:
+        where = f"line {data[0][0]}" if data else f"line {head_line} is the header"
+        raise UserError(f"{path}: {len(data)} data row(s) ({where}); a motion needs at least 2", hint=hint)
+    table = np.array([row for _, row in data])
+    return {c: table[:, k] for k, c in enumerate(MOTION_COLUMNS)}
+
+
+def _rotations(yaw, camber, spin):
+    """R = Rz(yaw) Rx(camber) Ry(spin) per row, shape (n, 3, 3) (as ftcas.rigs.rolling.rotation, vectorised)."""
+    import numpy as np
+
+    n = len(yaw)
+    Rz, Rx, Ry = np.zeros((n, 3, 3)), np.zeros((n, 3, 3)), np.zeros((n, 3, 3))
+    cz, sz, cx, sx, cy, sy = np.cos(yaw), np.sin(yaw), np.cos(camber), np.sin(camber), np.cos(spin), np.sin(spin)
+    Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = cz, -sz, sz, cz, 1
+    Rx[:, 0, 0], Rx[:, 1, 1], Rx[:, 1, 2], Rx[:, 2, 1], Rx[:, 2, 2] = 1, cx, -sx, sx, cx
+    Ry[:, 0, 0], Ry[:, 0, 2], Ry[:, 1, 1], Ry[:, 2, 0], Ry[:, 2, 2] = cy, sy, 1, -sy, cy
+    return np.einsum("nij,njk,nkl->nil", Rz, Rx, Ry), Rz, np.einsum("nij,njk->nik", Rz, Rx)
+
+
+def motion_inputs(tire, motion: dict, h: float):
+    """Times t0 + k h (k = 0..n) and the input rows there: the motion interpolated linearly."""
+    import numpy as np
+
+    t_in = motion["t"]
+    n = int(math.floor((t_in[-1] - t_in[0]) / h + 1e-9))
+    t = t_in[0] + h * np.arange(n + 1)
+    at = {c: np.interp(t, t_in, motion[c]) for c in MOTION_COLUMNS[1:]}
+    yaw, camber = np.radians(at["yaw_deg"]), np.radians(at["camber_deg"])
+    spin = np.concatenate([[0.0], np.cumsum(0.5 * h * (at["spin_rate"][1:] + at["spin_rate"][:-1]))])
+    rot, Rz, RzRx = _rotations(yaw, camber, spin)
+    pos = np.column_stack([at["x"], at["y"], at["z"]])
+    vel = np.gradient(pos, h, axis=0)
+    acc = np.gradient(vel, h, axis=0)
+    # angular velocity of R = Rz Rx Ry: yaw rate about z, camber rate about the yawed x, spin about the rim y axis
+    omega = (np.gradient(yaw, h)[:, None] * np.array([0.0, 0.0, 1.0]) + np.gradient(camber, h)[:, None] * Rz[:, :, 0]
+             + at["spin_rate"][:, None] * RzRx[:, :, 1])
+    alpha = np.gradient(omega, h, axis=0)
+    f = tire.flat
+    U = np.tile(tire.inputs(), (n + 1, 1))
+    col = {name: i for i, name in enumerate(f.input_names)}
+    for k, a in enumerate("xyz"):
+        U[:, col[f"rim_pos_{a}"]] = pos[:, k]
+        U[:, col[f"rim_vel_{a}"]] = vel[:, k]
+        U[:, col[f"rim_acc_{a}"]] = acc[:, k]
+        U[:, col[f"rim_omega_{a}"]] = omega[:, k]
+        U[:, col[f"rim_alpha_{a}"]] = alpha[:, k]
+    for i in range(3):
+        for j in range(3):
+            U[:, col[f"rim_rot_{i + 1}{j + 1}"]] = rot[:, i, j]
+    return t, U
+
+
+GLOBAL_UNITS = {"force": "N", "moment": "N m", "energy": "J", "power": "W", "dissipation": "W", "blocks": "1"}
+
+
+def _unit(name: str) -> str:
+    return next((u for key, u in GLOBAL_UNITS.items() if key in name), "")
+
+
+def run_motion(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..errors import ModelError
+    from ..rigs.loading import press
+
+    motion_path, out_path = Path(args.motion), Path(args.out)
+    motion = read_motion(motion_path)
+    span = motion["t"][-1] - motion["t"][0]
+    if args.step > span:
+        raise UserError(f"--step {args.step:g} s is longer than the motion in {motion_path} ({span:g} s)",
+                        hint="use a smaller --step (default 2e-4) or a longer motion")
+    try:
+        from ..road.surfaces import road_from_spec
+        road = road_from_spec(args.road)
+    except ModelError as exc:
+        raise UserError(f"--road: {exc}", hint="e.g. --road flat or --road cleat:height=0.01,width=0.02,x0=1.0") \
+            from None
+    tire = load_tread_tire(args)
+    section = tire.unloaded_radius - tire.params.rim_radius
+    deflection = tire.unloaded_radius - motion["z"][0]
+    if deflection > 0.9 * section:
+        raise UserError(f"{motion_path}: the first row's z = {motion['z'][0]:g} m is {1e3 * deflection:.0f} mm below "
+                        f"the unloaded radius {tire.unloaded_radius:g} m (rim flange {1e3 * section:.0f} mm away)",
+                        hint="raise z (a loaded tire deflects by a few cm at most)")
+    if road.name != "flat":
+        tire = _with_road(tire, road)
+    err = stderr_console()
+    _header(err, tire, f"run ({road.name} road)")
+    t, U = motion_inputs(tire, motion, args.step)
+    f = tire.flat
+    steps = len(t) - 1
+    with err.status("building the tire and finding the static equilibrium at the first pose..."):
+        pose = {name: U[0, f.input_names.index(name)] for name in f.input_names
+                if name.startswith("rim_rot_") or name in ("rim_pos_x", "rim_pos_y")}
+        inst = press(tire, deflection, increments=10, **pose)
+        inst.reset(t=float(t[0]), x=inst.x, modes=inst.modes, u=U[0])
+        inst.initialize()
+        g0 = inst.outputs()[1]
+    with err.status(f"simulating {steps} steps of {args.step:g} s..."):
+        res = inst.simulate(steps, args.step, u=U[1:], record_x=False, record_outputs="global")
+    names = list(f.global_output_names)
+    table = np.column_stack([t, np.vstack([g0, res.g])])
+    if out_path.parent != Path(""):
+        out_path.parent.mkdir(parents=True, exist_ok=True)
+    with out_path.open("w") as fh:
+        fh.write(f"# ftcas rig run: {tire.name} ({args.model}), motion {motion_path}, road {args.road}, "
+                 f"h = {args.step:g} s; units: " + ",".join(["s"] + [_unit(n) for n in names]) + "\n")
+        fh.write(",".join(["t"] + names) + "\n")
+        for row in table:
+            fh.write(",".join(f"{v:.10g}" for v in row) + "\n")
+    if args.plot:
+        err.print(f"wrote {motion_plot(tire, args, table[:, 0], dict(zip(names, table[:, 1:].T)), args.plot)}")
+    if args.json:
+        print_json({"model": str(args.model), "steps": steps, "out": str(out_path), "signals": names})
+        return 0
+    con = stdout_console()
+    con.print(f"[bold]{tire.name}[/bold]  ({args.model})")
+    col = {n: i + 1 for i, n in enumerate(names)}
+    fz = table[:, col["road_force_z"]]
+    con.print(f"{steps} steps of {args.step:g} s from t = {t[0]:g} s to {t[-1]:g} s on the {road.name} road; "
+              f"road Fz {fz.min():.0f} .. {fz.max():.0f} N (mean {fz.mean():.0f} N)\n"
+              f"wrote {out_path}: t and {len(names)} global outputs ({', '.join(names)})")
+    return 0
+
+
+def motion_plot(tire, args, t, g, path):
+    from .plots import _figure, _save
+
+    fig = _figure(7.0, 6.0)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    for a in "xyz":
+        ax1.plot(t, g[f"road_force_{a}"], linewidth=0.9, label=f"F{a}")
+        ax2.plot(t, g[f"road_moment_{a}"], linewidth=0.9, label=f"M{a}")
+    ax1.set_ylabel("road force (N)")
+    ax2.set_ylabel("road moment about the rim centre (N m)")
+    ax2.set_xlabel("time (s)")
+    for ax in (ax1, ax2):
+        ax.grid(True, linewidth=0.3)
+        ax.legend(fontsize=8, ncols=3)
+    ax1.set_title(f"{tire.name}: prescribed rim motion {Path(args.motion).name}\nroad {args.road}, global frame",
+                  fontsize=10)
     return _save(fig, path)

@@ -236,8 +236,9 @@ def cleat_run(tire: Tire, speed: float, load: float = 4000.0, h: float = 2e-4, l
     height = tire.unloaded_radius - point.deflection_m
     radius = rolling_radius or tire.unloaded_radius - point.deflection_m / 3
     ramp_distance = 0.5 * speed * 0.05
-    start = road.x0 - lead - ramp_distance
-    duration = (lead + trail + ramp_distance) / speed + 0.05
+    settle = 0.3                     # let the speed ramp's transient die out before the window opens
+    start = road.x0 - lead - settle - ramp_distance
+    duration = (lead + trail + settle + ramp_distance) / speed + 0.05
     inst = press(tire, point.deflection_m, increments=10, rim_pos_x=start)
     inst.initialize()
     n = int(round(duration / h))
@@ -250,8 +251,9 @@ def cleat_run(tire: Tire, speed: float, load: float = 4000.0, h: float = 2e-4, l
     t = res.t[window] - res.t[window][0]
     fx, fz = g["hub_force_x"][window], g["hub_force_z"][window]
     spectra = []
+    nfft = 8 * len(t)                # zero padding: a readable spectrum from a short window
     for sig in (fx, fz):
         dev = (sig - sig[0]) * np.hanning(len(sig))
-        spectra.append(2 * np.abs(np.fft.rfft(dev)) / len(sig))
-    freq = np.fft.rfftfreq(len(t), h)
+        spectra.append(2 * np.abs(np.fft.rfft(dev, n=nfft)) / len(sig))
+    freq = np.fft.rfftfreq(nfft, h)
     return CleatResult(speed, t, fx, fz, freq, spectra[0], spectra[1])
