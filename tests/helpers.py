@@ -30,3 +30,28 @@ def oscillator(m: float = 1.0, k: float = 4 * math.pi ** 2, d: float = 0.0, k3: 
     s.output("kinetic_energy", mass, "kinetic_energy")
     s.output("potential_energy", spring, "potential_energy")
     return s
+
+
+# -- the command line, run as a user would (a subprocess) ----------------------------------
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+COARSE = ("--segments", "60", "--shapes", "3", "--blocks", "24")     # test numerics for tires on the CLI
+
+
+def ftcas(*args, cache=None, timeout=180):
+    """Run ``ftcas ARGS`` with -O1 builds and the tests' compile cache."""
+    import os
+    import subprocess
+    import sys
+    env = dict(os.environ)
+    env["FTCAS_OPT"] = "-O1"
+    env["FTCAS_CACHE"] = str(cache or ROOT / "build" / "test-cache")
+    env.pop("FTCAS_DEBUG", None)
+    return subprocess.run([sys.executable, "-m", "ftcas.cli.main", *map(str, args)], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def assert_user_error(proc):
+    """Exit 2, an error line, and no traceback."""
+    assert proc.returncode == 2, proc.stderr
+    assert "error" in proc.stderr
+    assert "Traceback" not in proc.stderr + proc.stdout

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from ftcas.errors import ModelError
 from ftcas.rigs.modes import equilibrium, find, tire_modes
 from ftcas.tire.model import Tire
 from helpers import ROOT

@@ -1,31 +1,13 @@
 """The ``ftcas`` console script, run as a subprocess: output formats, exit codes, error messages."""
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from helpers import PNG_MAGIC, ROOT, assert_user_error, ftcas
+
 CHAIN = ROOT / "models" / "examples" / "spring_chain.py"
 RING = ROOT / "models" / "examples" / "ring_of_masses.py"
-PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-def ftcas(*args, cache=None, timeout=120):
-    env = dict(os.environ)
-    env["FTCAS_OPT"] = "-O1"
-    env["FTCAS_CACHE"] = str(cache or ROOT / "build" / "test-cache")
-    env.pop("FTCAS_DEBUG", None)
-    return subprocess.run([sys.executable, "-m", "ftcas.cli.main", *map(str, args)], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=timeout)
-
-
-def assert_user_error(proc):
-    assert proc.returncode == 2, proc.stderr
-    assert "error" in proc.stderr
-    assert "Traceback" not in proc.stderr + proc.stdout
 
 
 @pytest.mark.parametrize("args", [["--help"], ["inspect", "--help"], ["bench", "--help"],

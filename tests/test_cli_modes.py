@@ -1,37 +1,18 @@
 """``ftcas modes`` and ``ftcas bench belt`` as subprocesses: ring theory, the mode plot, user errors."""
 import json
 import math
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from helpers import PNG_MAGIC, ROOT, assert_user_error, ftcas
+
 RING = ROOT / "models" / "validation" / "ring_foundation.tir"
 CHAIN = ROOT / "models" / "examples" / "spring_chain.py"
-PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 # ring on an elastic foundation (Gong 1993; Pacejka, Tire and Vehicle Dynamics, ch. 9)
 R, RHOA, EI, PB, CV, CW = 0.30, 3.7, 5.0, 33.0e3, 2.0e6, 3.65e5
 SIGMA0 = PB * R
 TABLE_HZ = [50.0, 90.0, 115.3, 135.0, 156.7, 181.6, 209.9]
-
-
-def ftcas(*args, timeout=120):
-    env = dict(os.environ)
-    env["FTCAS_OPT"] = "-O1"
-    env["FTCAS_CACHE"] = str(ROOT / "build" / "test-cache")
-    env.pop("FTCAS_DEBUG", None)
-    return subprocess.run([sys.executable, "-m", "ftcas.cli.main", *map(str, args)], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=timeout)
-
-
-def assert_user_error(proc):
-    assert proc.returncode == 2, proc.stderr
-    assert "error:" in proc.stderr          # "ftcas: error: ..." or argparse's "ftcas modes: error: ..."
-    assert "Traceback" not in proc.stderr + proc.stdout
 
 
 def ring_hz(n: int) -> float:

@@ -1,32 +1,12 @@
 """``ftcas rig stiffness|cleat|rolling-resistance|parking|run`` as subprocesses (coarse passenger tire)."""
 import json
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from helpers import COARSE, PNG_MAGIC, ROOT, assert_user_error, ftcas
+
 PASSENGER = ROOT / "models" / "passenger_205_55R16.tir"
-COARSE = ("--segments", "60", "--shapes", "3", "--blocks", "24")
-PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-def ftcas(*args, timeout=180):
-    env = dict(os.environ)
-    env["FTCAS_OPT"] = "-O1"
-    env["FTCAS_CACHE"] = str(ROOT / "build" / "test-cache")
-    env.pop("FTCAS_DEBUG", None)
-    return subprocess.run([sys.executable, "-m", "ftcas.cli.main", *map(str, args)], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=timeout)
-
-
-def assert_user_error(proc):
-    assert proc.returncode == 2, proc.stderr
-    assert "error:" in proc.stderr
-    assert "Traceback" not in proc.stderr + proc.stdout
 
 
 MOTION_HEADER = "t,x,y,z,yaw_deg,camber_deg,spin_rate\n"

@@ -1,5 +1,4 @@
 """Second-order convergence and agreement with an independent SUNDIALS (IDAS) solution."""
-import math
 
 import numpy as np
 import pytest

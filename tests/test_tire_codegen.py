@@ -1,6 +1,5 @@
 """The generated C of a whole tire (belt, sidewalls, Maxwell arms, sliders, rim contact, tread in contact)
 against its symbolic model and finite differences."""
-import casadi as ca
 import numpy as np
 import pytest
 

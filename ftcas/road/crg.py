@@ -50,7 +50,7 @@ class CrgRoad(GridRoad):
         if phi.size and abs(phi[0]) > heading_tol:
             warnings.warn(f"{path}: reference line heading {math.degrees(phi[0]):.3g} deg: the road is placed "
                           "along +x from its start point", stacklevel=2)
-        u, v = np.asarray(g.u, float), np.asarray(g.v, float)
+        v = np.asarray(g.v, float)
         road = cls(heights=np.asarray(g.elevation, float), x0=float(g.x[0]), y0=float(g.y[0]) + float(v[0]),
                    dx=float(du), dy=float(dv), method=method, source=str(path), name="crg")
         return road

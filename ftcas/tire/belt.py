@@ -233,7 +233,6 @@ class SidewallMaxwell(BeltComponent):
     """Radial and tangential Maxwell arms (spring k in series with a damper k tau) from belt to rim."""
 
     def define(self, e: ElementBuilder) -> None:
-        shapes = self.shapes
         node, theta, radius, length = self.segment_link(e)
         tau = e.parameter("time_constant", 1e-3, positive=True)
         radial, tangential = polar(node.q, radius)
@@ -259,7 +258,6 @@ class SidewallFriction(BeltComponent):
     """
 
     def define(self, e: ElementBuilder) -> None:
-        shapes = self.shapes
         node, theta, radius, length = self.segment_link(e)
         relax = e.parameter("relaxation_time", 1e-4, positive=True)
         radial, tangential = polar(node.q, radius)

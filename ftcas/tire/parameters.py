@@ -8,7 +8,7 @@ meaning, so reading, writing, validation and documentation come from one table.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import ModelError
