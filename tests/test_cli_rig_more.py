@@ -106,3 +106,15 @@ def test_run_bad_motion_exits_2(tmp_path, body, where):
 ])
 def test_bad_arguments_exit_2(args):
     assert_user_error(ftcas("rig", *args))
+
+
+def test_static_on_a_cleat_envelops_it():
+    """Pressed onto a 10 mm cleat the tire carries the same load at a smaller deflection from the ground
+    plane than on the flat plate, but more than 10 mm less would mean it never reached the ground."""
+    flat = ftcas("rig", "static", PASSENGER, *COARSE, "--load", "3000", "--json")
+    cleat = ftcas("rig", "static", PASSENGER, *COARSE, "--load", "3000", "--road",
+                  "cleat:height=0.01,width=0.02,x0=0", "--json")
+    assert flat.returncode == 0 and cleat.returncode == 0, cleat.stderr
+    d_flat = json.loads(flat.stdout)["points"][0]["deflection_m"]
+    d_cleat = json.loads(cleat.stdout)["points"][0]["deflection_m"]
+    assert d_flat - 0.01 < d_cleat < d_flat

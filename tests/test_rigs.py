@@ -105,3 +105,19 @@ def test_standing_wave_only_above_the_critical_speed():
     above, ahead = _wave_behind_and_ahead(tire, 1.15 * v_cr)
     assert below < 3e-3                  # a smooth belt behind the patch
     assert above > 5 * below and above > 2 * ahead
+
+
+def test_drum_with_a_cleat():
+    """Outer drum of 1 m radius: deeper static deflection than on the flat road at the same load (less
+    area), and the cleat on the turning drum hits the fixed axle when the drum has carried it there."""
+    from ftcas.road import Drum
+    base = Tire.from_file(PASSENGER, **COARSE)
+    smooth = Tire(base.params, name="passenger_smooth_drum", road=Drum(radius=1.0))
+    d_drum = load_deflection(smooth, [4000.0])[0].deflection_m
+    d_flat = load_deflection(base, [4000.0])[0].deflection_m
+    assert d_drum > d_flat
+    drum = Tire(base.params, name="passenger_drum", road=Drum(radius=1.0, cleat_height=0.01, cleat_width=0.02))
+    run = cleat_run(drum, 10.0, h=2e-4, lead=0.3, trail=0.4)
+    assert run.peak_fz_n > 300
+    t_peak = run.t[np.argmax(np.abs(run.fz_n - run.fz_n[0]))]
+    assert t_peak == pytest.approx(0.3 / 10.0, abs=0.012)          # lead / speed, within half a contact length

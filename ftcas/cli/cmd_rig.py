@@ -136,6 +136,9 @@ def register(subparsers) -> None:
                        epilog="example: ftcas rig static models/passenger_205_55R16.tir --load 2000,4000,6000")
     s.add_argument("--load", type=load_list, default=[2000.0, 4000.0, 6000.0], metavar="N,N,...",
                    help="vertical loads in N (default 2000,4000,6000)")
+    s.add_argument("--road", default="flat", metavar="SPEC",
+                   help="the plate: flat (default) or an obstacle under the tire for the enveloping test, "
+                        "e.g. cleat:height=0.01,width=0.02,x0=0")
     s.set_defaults(run=run_static)
 
     f = sub.add_parser("footprint", parents=[common], help="contact length, width, area and pressure image",
@@ -271,6 +274,9 @@ def run_static(args: argparse.Namespace) -> int:
     from ..rigs.loading import load_deflection
 
     tire = load_tread_tire(args)
+    road = _road(args.road)
+    if road.name != "flat":
+        tire = _with_road(tire, road)
     err = stderr_console()
     _header(err, tire, "static")
     with err.status("pressing onto the plate..."):
@@ -278,13 +284,13 @@ def run_static(args: argparse.Namespace) -> int:
     if args.plot:
         err.print(f"wrote {static_plot(tire, points, args.plot)}")
     if args.json:
-        print_json({"model": str(args.model),
+        print_json({"model": str(args.model), "road": args.road,
                     "points": [{"load_n": pt.load_n, "deflection_m": pt.deflection_m} for pt in points]})
         return 0
     from rich.table import Table
     con = stdout_console()
     con.print(f"[bold]{tire.name}[/bold]  ({args.model})")
-    table = Table(title="load-deflection, flat plate", title_justify="left")
+    table = Table(title=f"load-deflection, {args.road}", title_justify="left")
     for col in ("load (N)", "deflection (mm)", "secant stiffness (N/mm)", "rim contact (N)"):
         table.add_column(col, justify="right")
     for pt in points:
@@ -456,6 +462,16 @@ def slip_plot(tire, args, points, path):
 def _stride(n: int, most: int) -> slice:
     """Every k-th sample so that at most ``most`` remain."""
     return slice(None, None, max(1, -(-n // most)))
+
+
+def _road(spec: str):
+    """The road of a --road SPEC; a bad spec is a usage error."""
+    from ..road.surfaces import road_from_spec
+    try:
+        return road_from_spec(spec)
+    except ModelError as exc:
+        raise UserError(f"--road: {exc}", hint="e.g. --road flat or --road cleat:height=0.01,width=0.02,x0=1.0") \
+            from None
 
 
 def _with_road(tire, road):
@@ -777,12 +793,7 @@ def run_motion(args: argparse.Namespace) -> int:
     if args.step > span:
         raise UserError(f"--step {args.step:g} s is longer than the motion in {motion_path} ({span:g} s)",
                         hint="use a smaller --step (default 2e-4) or a longer motion")
-    try:
-        from ..road.surfaces import road_from_spec
-        road = road_from_spec(args.road)
-    except ModelError as exc:
-        raise UserError(f"--road: {exc}", hint="e.g. --road flat or --road cleat:height=0.01,width=0.02,x0=1.0") \
-            from None
+    road = _road(args.road)
     tire = load_tread_tire(args)
     section = tire.unloaded_radius - tire.params.rim_radius
     deflection = tire.unloaded_radius - motion["z"][0]

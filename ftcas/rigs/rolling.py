@@ -227,9 +227,13 @@ def cleat_run(tire: Tire, speed: float, load: float = 4000.0, h: float = 2e-4, l
 
     The run starts ``lead`` metres before the cleat's centre and ends ``trail`` metres after it.
     """
+    from ..road import Drum
     road = tire.road
     if road is None or not hasattr(road, "x0"):
-        raise RigError("the cleat rig needs a tire built with a cleat road (Tire(..., road=Cleat(...)))")
+        raise RigError("the cleat rig needs a tire built with a cleat road (Tire(..., road=Cleat(...)) or a Drum "
+                       "with cleat_height > 0)")
+    if isinstance(road, Drum):
+        return _drum_cleat_run(tire, road, speed, load, h, lead, trail, rolling_radius)
     if speed <= 0:
         raise RigError(f"cleat speed must be positive, got {speed}")
     point = load_deflection(tire, [load])[0]
@@ -250,10 +254,47 @@ def cleat_run(tire: Tire, speed: float, load: float = 4000.0, h: float = 2e-4, l
     window = x >= road.x0 - lead
     t = res.t[window] - res.t[window][0]
     fx, fz = g["hub_force_x"][window], g["hub_force_z"][window]
-    spectra = []
+    freq, (sx, sz) = _spectra(t, h, (fx, fz))
+    return CleatResult(speed, t, fx, fz, freq, sx, sz)
+
+
+def _spectra(t, h, signals):
     nfft = 8 * len(t)                # zero padding: a readable spectrum from a short window
-    for sig in (fx, fz):
+    out = []
+    for sig in signals:
         dev = (sig - sig[0]) * np.hanning(len(sig))
-        spectra.append(2 * np.abs(np.fft.rfft(dev, n=nfft)) / len(sig))
-    freq = np.fft.rfftfreq(nfft, h)
-    return CleatResult(speed, t, fx, fz, freq, spectra[0], spectra[1])
+        out.append(2 * np.abs(np.fft.rfft(dev, n=nfft)) / len(sig))
+    return np.fft.rfftfreq(nfft, h), out
+
+
+def _drum_cleat_run(tire: Tire, drum, speed: float, load: float, h: float, lead: float, trail: float,
+                    rolling_radius: float | None) -> CleatResult:
+    """A drum test: the axle fixed above (outer drum) the contact, the drum turning at ``speed``; the first
+    cleat reaches the contact after the speed ramp, a settling distance and ``lead``."""
+    if drum.cleat_height <= 0:
+        raise RigError("the drum has no cleat: give cleat_height > 0")
+    point = load_deflection(tire, [load])[0]
+    height = tire.unloaded_radius - point.deflection_m
+    radius = rolling_radius or tire.unloaded_radius - point.deflection_m / 3
+    ramp, settle = 0.05, 0.3
+    travel_to_window = 0.5 * speed * ramp + settle
+    duration = (travel_to_window + lead + trail) / speed + ramp
+    n = int(round(duration / h))
+    U = trajectory(tire, RollingCase(speed, load=load), height, radius, n, h, ramp=ramp)
+    col = {name: i for i, name in enumerate(tire.flat.input_names)}
+    surface = U[:, col["rim_vel_x"]].copy()                 # the drum surface takes over the road's motion
+    travelled = U[:, col["rim_pos_x"]].copy()
+    U[:, col["rim_pos_x"]] = 0.0
+    U[:, col["rim_vel_x"]] = 0.0
+    U[:, col["rim_acc_x"]] = 0.0
+    U[:, col["drum_speed"]] = surface
+    U[:, col["drum_angle"]] = travelled / drum.radius - (travel_to_window + lead - drum.x0) / drum.radius
+    inst = press(tire, point.deflection_m, increments=10, drum_angle=float(U[0, col["drum_angle"]]))
+    inst.initialize()
+    res = inst.simulate(n, h, u=U, record_x=False, record_outputs="global")
+    g = {name: res.g[:, i] for i, name in enumerate(tire.flat.global_output_names)}
+    window = travelled >= travel_to_window
+    t = res.t[window] - res.t[window][0]
+    fx, fz = g["hub_force_x"][window], g["hub_force_z"][window]
+    freq, (sx, sz) = _spectra(t, h, (fx, fz))
+    return CleatResult(speed, t, fx, fz, freq, sx, sz)

@@ -112,17 +112,37 @@ class Sine(Road):
 class Drum(Road):
     """A test drum of ``radius`` turning at input ``drum_speed`` (surface speed, m/s, towards -x at the
     contact, so a tire on it rolls forward); ``outer``: tire on top, else inside at the bottom; centre
-    below (outer) or above (inner) the origin so the surface passes through z = 0 at x = 0."""
+    below (outer) or above (inner) the origin so the surface passes through z = 0 at x = 0.
+
+    With ``cleat_height`` > 0, ``cleats`` equally spaced cleats (top width ``cleat_width``, ramps
+    ``cleat_ramp``, 1 mm rounding if 0) ride on the surface: cleat k sits at drum angle
+    2 pi k / cleats + ``cleat_angle`` - drum_angle ahead of the contact point, with input
+    ``drum_angle`` (rad) the drum's rotation (the integral of drum_speed / radius)."""
     radius: float = 1.0
     outer: bool = True
+    cleat_height: float = 0.0
+    cleat_width: float = 0.02
+    cleat_ramp: float = 0.0
+    cleats: int = 1
+    cleat_angle: float = 0.0
     name: str = "drum"
 
     def __post_init__(self):
         if self.radius <= 0.3:
             raise ModelError(f"drum radius {self.radius} m is too small for a tire (> 0.3 m)")
+        if self.cleat_height < 0 or self.cleat_width <= 0 or self.cleat_ramp < 0 or int(self.cleats) < 1:
+            raise ModelError(f"drum cleats: height ({self.cleat_height}) >= 0, width ({self.cleat_width}) > 0, "
+                             f"ramp ({self.cleat_ramp}) >= 0 and count ({self.cleats}) >= 1 please")
 
     def describe(self):
-        return {"type": self.name, "radius": self.radius, "outer": self.outer}
+        return {"type": self.name, "radius": self.radius, "outer": self.outer, "cleat_height": self.cleat_height,
+                "cleat_width": self.cleat_width, "cleat_ramp": self.cleat_ramp, "cleats": int(self.cleats),
+                "cleat_angle": self.cleat_angle}
+
+    @property
+    def x0(self) -> float:
+        """Arc distance of the first cleat ahead of the contact point at drum_angle = 0 (for the cleat rig)."""
+        return self.radius * self.cleat_angle
 
     def shape(self, x, y, t, e):
         speed = e.input("drum_speed", 0.0, "m/s")
@@ -130,6 +150,14 @@ class Drum(Road):
         xc = ca.fmin(ca.fmax(x, -0.9 * R), 0.9 * R)
         root = ca.sqrt(R * R - xc * xc)
         h = (root - R) if self.outer else (R - root)
+        if self.cleat_height > 0:
+            turned = e.input("drum_angle", 0.0, "rad")
+            arc = R * ca.asin(xc / R)                       # along the surface from the contact point
+            edge = self.cleat_ramp if self.cleat_ramp > 0 else 1e-3
+            for k in range(int(self.cleats)):
+                angle = 2 * math.pi * k / int(self.cleats) + self.cleat_angle - turned
+                centre = R * ca.atan2(ca.sin(angle), ca.cos(angle))
+                h = h + self.cleat_height * _smoothstep((0.5 * self.cleat_width + edge - ca.fabs(arc - centre)) / edge)
         # surface velocity: tangent to the drum, speed at the contact along -x
         tangent = ca.vertcat(root, 0, -xc) / R if self.outer else ca.vertcat(root, 0, xc) / R
         return h, -speed * tangent
