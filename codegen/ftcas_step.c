@@ -160,7 +160,7 @@ static void add_inertia(ftcas_instance* s, const double* rate, double c_mass, do
   }
 }
 
-static int factor_solve(ftcas_instance* s, double t) {
+static int factor(ftcas_instance* s, double t) {
   const ftcas_model* m = s->m;
   int bad = -1;
   /* the LU works on the Jacobian's CSR values directly: a2lu maps them into lu[] */
@@ -171,9 +171,19 @@ static int factor_solve(ftcas_instance* s, double t) {
                 "or an algebraic variable its equation does not determine)",
                 t, var_name(m, bad, buf, sizeof buf));
   }
-  for (int i = 0; i < m->nx; ++i) s->dx[i] = -s->r[i];
-  ftcas_lu_solve(&m->lu, s->lu, s->dx, s->lu_work);
   return FTCAS_OK;
+}
+
+/* dx = -J^-1 r with the factors in hand */
+static void solve(ftcas_instance* s) {
+  for (int i = 0; i < s->m->nx; ++i) s->dx[i] = -s->r[i];
+  ftcas_lu_solve(&s->m->lu, s->lu, s->dx, s->lu_work);
+}
+
+static int factor_solve(ftcas_instance* s, double t) {
+  int st = factor(s, t);
+  if (st == FTCAS_OK) solve(s);
+  return st;
 }
 
 ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
@@ -422,17 +432,25 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
 
   st = FTCAS_ERR_NEWTON;
   int exhausted = 1;
+  /* simplified Newton: factor the Jacobian on the first iteration and keep it while the corrections
+   * shrink fast; refactor when they do not (contact switching, strong non-linearity) */
+  int fresh = 1;
+  double prev_err = INFINITY;
   for (int it = 1; it <= m->newton_max_iter; ++it) {
     kinematics(s, h);
     for (int i = 0; i < nx; ++i) s->xa[i] = (1.0 - af) * s->x[i] + af * s->x_old[i];
     for (int i = 0; i < nq; ++i) s->va[i] = (1.0 - af) * s->v[i] + af * s->v_old[i];
     for (int i = 0; i < nqz; ++i) s->acc_m[i] = (1.0 - am) * s->acc[i] + am * s->acc_old[i];
-    if ((st = assemble(s, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, s->r, s->jac))) { exhausted = 0; break; }
-    add_inertia(s, s->acc_m, c_mass, c_cap, s->r, s->jac);
-    if ((st = factor_solve(s, t_a))) { exhausted = 0; break; }
+    double* jac = fresh ? s->jac : NULL;
+    if ((st = assemble(s, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, s->r, jac))) { exhausted = 0; break; }
+    add_inertia(s, s->acc_m, c_mass, c_cap, s->r, jac);
+    if (fresh && (st = factor(s, t_a))) { exhausted = 0; break; }
+    solve(s);
     for (int i = 0; i < nx; ++i) s->x[i] += s->dx[i];
     s->stats.newton_iterations++;
     const double err = correction_norm(s, &worst);
+    fresh = !(err <= 0.25 * prev_err);
+    prev_err = err;
     if (!isfinite(err)) {
       char buf[32];
       st = fail(s, FTCAS_ERR_NEWTON, "Newton diverged at t=%.9g (h=%.3g) in %s", s->t + h, h,
