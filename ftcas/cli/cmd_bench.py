@@ -17,6 +17,8 @@ from pathlib import Path
 from .common import REPO_ROOT, add_json_flag, example_path, int_list, load_model, positive_int, print_json, \
     stderr_console, stdout_console
 
+TIRE_HELP = ("the real-time benchmark (default): the default tire at 60 km/h, 4 kN, over a 10 x 20 mm cleat, "
+             "standard and rt numerics, and the scaling with segments and blocks")
 HELP = "benchmark code generation, the compiled step and the tire belt (prints figures)"
 MODEL = "ring_of_masses"
 BELT_H = 2e-4               # s
@@ -26,7 +28,11 @@ BELT_SPEED = 60 / 3.6       # m/s: the rim spins at BELT_SPEED / belt_radius
 def register(subparsers) -> None:
     p = subparsers.add_parser("bench", help=HELP, description=HELP + f"; model of compile and step: "
                               f"models/examples/{MODEL}.py, of belt: a tire property file.")
-    sub = p.add_subparsers(dest="bench", metavar="BENCH", title="benchmarks", required=True)
+    sub = p.add_subparsers(dest="bench", metavar="BENCH", title="benchmarks", required=False)
+    add_json_flag(p)
+    p.add_argument("--duration", type=float, default=1.0, metavar="S",
+                   help="simulated seconds of the tire benchmark (default 1)")
+    p.set_defaults(run=run_tire)
 
     c = sub.add_parser("compile", help="flatten, C generation and compile time versus the segment count",
                        description="Flatten, C generation and compile time (cache bypassed: a fresh FTCAS_CACHE) "
@@ -270,4 +276,42 @@ def run_belt(args: argparse.Namespace) -> int:
     con.print(table)
     con.print(f"  assembly timed through Instance.evaluate (includes the ctypes call); step: one run of {args.steps} "
               "steps from the steady state on the spinning rim, no recording", style="dim")
+    return 0
+
+
+def run_tire(args: argparse.Namespace) -> int:
+    """ftcas bench: the default tire's real-time benchmark (standard and rt sets, scaling)."""
+    from ..rigs.benchmark import benchmark
+    from .cmd_modes import DEFAULT_TIRE
+
+    err = stderr_console()
+    with err.status("tire benchmark: standard and rt numerics, then scaling...") as status:
+        result = benchmark(DEFAULT_TIRE, duration=args.duration,
+                           progress=lambda what: status.update(f"tire benchmark: {what} done ..."))
+    if args.json:
+        print_json({"configs": [{"name": c["name"], "rtf": c["rtf"], "us_per_step": c["us_per_step"],
+                                 "newton_per_step": c["newton_per_step"], **c} for c in result["configs"]],
+                    "scaling": result["scaling"], "slopes": result["slopes"], "scenario": result["scenario"],
+                    "targets": result["targets"]})
+        return 0
+    from rich.table import Table
+    con = stdout_console()
+    table = Table(title="ftcas bench: default tire, 60 km/h, 4 kN, 10 x 20 mm cleat, one thread", title_justify="left")
+    for col in ("set", "segments", "shapes", "blocks", "h (ms)", "unknowns", "us / step", "Newton / step", "RTF",
+                "target RTF"):
+        table.add_column(col, justify="right")
+    targets = {"standard": 1.0, "rt": 0.25}
+    for c in result["configs"]:
+        table.add_row(c["name"], str(c["segments"]), str(c["shapes"]), str(c["blocks"]), f"{1e3 * c['h']:.2f}",
+                      str(c["unknowns"]), f"{c['us_per_step']:.0f}", f"{c['newton_per_step']:.2f}",
+                      f"{c['rtf']:.2f}", f"{targets[c['name']]:.2f}")
+    con.print(table)
+    scale = Table(title="scaling (rt set, 0.2 s)", title_justify="left")
+    for col in ("varied", "segments", "blocks", "us / step"):
+        scale.add_column(col, justify="right")
+    for c in result["scaling"]:
+        scale.add_row(c["name"], str(c["segments"]), str(c["blocks"]), f"{c['us_per_step']:.0f}")
+    con.print(scale)
+    con.print(f"log-log slopes: segments {result['slopes']['segments']:.2f}, blocks {result['slopes']['blocks']:.2f} "
+              f"(target <= 1.1)")
     return 0
