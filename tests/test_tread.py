@@ -164,7 +164,9 @@ def test_single_friction_element_closed_form():
     friction = {n: mu for n in friction_parameter_names() if n.startswith("mu_")}
     friction.update(low_ground_pressure=1e4, med_ground_pressure=1e5, high_ground_pressure=1e6,
                     max_friction_velocity=0.5, sliding_velocity=3.0, blocking_velocity=30.0)
-    block = s.add("block", TreadBlock(belt_width=0.1, road=FlatRoad()), theta_a=theta[0], theta_b=theta[1], xi=0.5,
+    angles = {"theta": theta.mean(), "theta_a": theta[0], "theta_b": theta[1]}
+    trig = {f"{f}_{k}": fn(a) for k, a in angles.items() for f, fn in (("cos", math.cos), ("sin", math.sin))}
+    block = s.add("block", TreadBlock(belt_width=0.1, road=FlatRoad()), **trig, xi=0.5,
                   y=0.0, radius=R, height=height, area=1e-4, normal_stiffness=c_n, tangential_stiffness=c,
                   tangential_damping=d, stick_speed=0.005, **friction)
     s.connect(block.port("a"), nodes.port("node")[[0]])

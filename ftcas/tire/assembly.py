@@ -7,7 +7,7 @@ import numpy as np
 
 from ..modeling.system import System
 from .belt import (BeltJoint, BeltLink, BeltNode, RimContact, Sidewall, SidewallFriction, SidewallMaxwell,
-                   node_position)
+                   lateral_shape_values, node_position)
 from .parameters import StructureParameters
 from .rim import FreeRim
 from .tread import TreadBlock
@@ -153,9 +153,16 @@ def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: b
         friction[f"{lvl}_ground_pressure"] = v[f"{lvl}_ground_pressure"]
     for key in ("max_friction_velocity", "sliding_velocity", "blocking_velocity"):
         friction[key] = v[key]
+    theta_a, theta_b = theta[seg], theta[seg] + 2 * math.pi / n
+    theta_block = theta_a + lay["xi"] * (theta_b - theta_a)
+    trig = {f"{f}_{name}": fn(angle) for name, angle in (("theta", theta_block), ("theta_a", theta_a),
+                                                           ("theta_b", theta_b)) for f, fn in (("cos", np.cos),
+                                                                                              ("sin", np.sin))}
+    psi = lateral_shape_values(params.shapes, lay["y"], v["belt_width"])
+    shapes = {f"psi_{k + 1}": psi[:, k] for k in range(params.shapes)}
     blocks = sys.add("tread", TreadBlock(shapes=params.shapes, belt_width=v["belt_width"], free_rim=free_rim,
-                                         road=road), count=lay["count"],
-                     theta_a=theta[seg], theta_b=theta[seg] + 2 * math.pi / n, xi=lay["xi"], y=lay["y"],
+                                         road=road), count=lay["count"], **trig, **shapes,
+                     xi=lay["xi"], y=lay["y"],
                      radius=v["belt_radius"], height=v["tread_height"], area=area,
                      normal_stiffness=v["tread_normal_stiffness"] * area,
                      normal_damping=v["tread_normal_damping"] * area,

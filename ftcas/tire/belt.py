@@ -98,16 +98,18 @@ def lateral_shape_values(shapes: int, y, width: float) -> np.ndarray:
     return np.column_stack([shape_function(k + 1, xi) for k in range(shapes)]) if shapes else np.zeros((len(xi), 0))
 
 
-def basis(theta):
-    e_r = ca.vertcat(ca.cos(theta), 0, -ca.sin(theta))
-    e_t = ca.vertcat(-ca.sin(theta), 0, -ca.cos(theta))
+def basis(theta, cos_sin=None):
+    """(e_t, e_y, e_r) at angle theta, or from a precomputed (cos theta, sin theta)."""
+    c, s = cos_sin if cos_sin is not None else (ca.cos(theta), ca.sin(theta))
+    e_r = ca.vertcat(c, 0, -s)
+    e_t = ca.vertcat(-s, 0, -c)
     e_y = ca.DM([0, 1, 0])
     return e_t, e_y, e_r
 
 
-def node_position(dofs, theta, radius):
+def node_position(dofs, theta, radius, cos_sin=None):
     """Rim-frame position of the belt centre line at a node."""
-    e_t, e_y, e_r = basis(theta)
+    e_t, e_y, e_r = basis(theta, cos_sin)
     return (radius + dofs[2]) * e_r + dofs[0] * e_t + dofs[1] * e_y
 
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .belt import BeltComponent, basis, node_position, shape_function
+from .belt import BeltComponent, basis, node_position
 from .friction import KINDS, LEVELS, FrictionLaw
 from .rim import rim_frame
 
@@ -44,9 +44,12 @@ class TreadBlock(BeltComponent):
                 tuple(sorted(road.describe().items())))
 
     def define(self, e) -> None:
-        shapes, width, road = self.shapes, self.options["belt_width"], self.options["road"]
+        shapes, road = self.shapes, self.options["road"]
         a, b = e.port("a", 4 + shapes), e.port("b", 4 + shapes)
-        theta_a, theta_b = e.parameter("theta_a"), e.parameter("theta_b")
+        # angles enter through their cosines and sines, and the lateral shapes through their values at
+        # y: constants per block, computed once when the model is built instead of in every step
+        trig = {name: (e.parameter(f"cos_{name}"), e.parameter(f"sin_{name}"))
+                for name in ("theta", "theta_a", "theta_b")}
         xi = e.parameter("xi", 0.5, min=0.0, max=1.0, doc="position along the segment")
         y = e.parameter("y", 0.0, unit="m", doc="lateral position on the belt")
         radius = e.parameter("radius", positive=True)
@@ -75,17 +78,14 @@ class TreadBlock(BeltComponent):
         # base point and normal of the block, rim frame, from the belt dofs interpolated along the segment
         qa, qb = a.q, b.q
         q = (1 - xi) * qa + xi * qb
-        theta = theta_a + xi * (theta_b - theta_a)
-        e_t, e_y, e_r = basis(theta)
+        e_t, e_y, e_r = basis(None, trig["theta"])
         radial = q[2] + q[3] * y
-        if shapes:
-            psi = _shape_values_symbolic(shapes, y, width)
-            for k in range(shapes):
-                radial = radial + q[4 + k] * psi[k]
+        for k in range(shapes):
+            radial = radial + q[4 + k] * e.parameter(f"psi_{k + 1}", doc="lateral shape k at the block")
         r_base = (radius + radial) * e_r + q[0] * e_t + (q[1] + y) * e_y
         # the block stands on the deformed belt: normal to the chord of its segment (flat in the
         # contact patch, so a sticking tip moves with its base), tilted by the belt's torsion
-        chord = node_position(qb, theta_b, radius) - node_position(qa, theta_a, radius)
+        chord = node_position(qb, None, radius, trig["theta_b"]) - node_position(qa, None, radius, trig["theta_a"])
         n_plane = ca.cross(ca.vertcat(chord[0], 0, chord[2]), ca.DM([0, 1, 0]))
         n_plane = n_plane / ca.norm_2(n_plane)
         n_base = ca.cos(q[3]) * n_plane - ca.sin(q[3]) * e_y
@@ -159,11 +159,6 @@ class TreadBlock(BeltComponent):
         moment = ca.cross(lever, force)
         for i, axis in enumerate("xyz"):
             e.output(f"moment_{axis}", moment[i])
-
-
-def _shape_values_symbolic(shapes, y, width):
-    xi = (y + 0.5 * width) / width
-    return [shape_function(k + 1, xi) for k in range(shapes)]
 
 
 def _symbolic_law(fr: dict, wlf):
