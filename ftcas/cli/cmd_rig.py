@@ -24,6 +24,7 @@ import math
 import re
 from pathlib import Path
 
+from ..errors import ModelError
 from .cmd_modes import DEFAULT_TIRE, add_discretisation_flags, positive_float
 from .common import UserError, _short, add_json_flag, figure_path, positive_int, print_json, stderr_console, \
     stdout_console
@@ -784,7 +785,6 @@ def _unit(name: str) -> str:
 def run_motion(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ..errors import ModelError
     from ..rigs.loading import press
 
     motion_path, out_path = Path(args.motion), Path(args.out)
