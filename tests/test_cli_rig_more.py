@@ -118,3 +118,7 @@ def test_static_on_a_cleat_envelops_it():
     d_flat = json.loads(flat.stdout)["points"][0]["deflection_m"]
     d_cleat = json.loads(cleat.stdout)["points"][0]["deflection_m"]
     assert d_flat - 0.01 < d_cleat < d_flat
+
+
+def test_bad_road_spec_is_a_usage_error():
+    assert_user_error(ftcas("rig", "static", PASSENGER, *COARSE, "--road", "moon"))
