@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 1
+#define FTCAS_ABI_VERSION 2
 
 /* status codes */
 #define FTCAS_OK 0
@@ -41,6 +41,7 @@ typedef struct {
   ftcas_work_fn eval_work, mass_work, output_work, update_work;
   ftcas_fn active;     /* optional (may be 0): > 0 where the element contributes; others are skipped */
   ftcas_work_fn active_work;
+  double active_margin; /* > 0: elements further than this from activity are screened out for a step */
 } ftcas_kernel;
 
 typedef struct {

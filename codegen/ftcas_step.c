@@ -24,6 +24,10 @@ struct ftcas_instance {
   /* element-local buffers, sized for the largest array */
   double *xloc, *vloc, *aloc, *uloc, *rloc, *jloc, *yloc, *mloc;
   double* y_all;                      /* per-element outputs when the caller records only global ones */
+  unsigned char* far;                 /* per element of screened arrays: out of reach for this step */
+  int* far_off;                       /* per array: offset into far, -1 when not screened */
+  int screening;                      /* 1 while a step's Newton iterations skip far elements */
+  int no_screening;                   /* 1 while a step is redone without screening */
   const double** arg;
   double** res;
   int* iw;
@@ -62,7 +66,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_work);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->far); free(s->far_off); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s);
 }
 
@@ -120,8 +124,10 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
     const ftcas_array* a = &m->arrays[ia];
     const int nx = a->nq + a->nz + a->nw;
     const int skips = m->kernels[a->kernel].active != 0;
+    const unsigned char* far = s->screening && s->far_off[ia] >= 0 ? s->far + s->far_off[ia] : NULL;
     gather_inputs(s, a, u);
     for (int e = 0; e < a->count; ++e) {
+      if (far && far[e]) continue;    /* screened out at the start of the step */
       gather(s, a, e, x, v, acc);
       if (skips) {
         double act = 0.0;
@@ -142,6 +148,36 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
         const int* jp = a->jac_pos + (size_t)e * a->nnz_jac;
         for (int k = 0; k < a->nnz_jac; ++k)
           if (jp[k] >= 0) jac[jp[k]] += s->jloc[k];
+      }
+    }
+  }
+  return FTCAS_OK;
+}
+
+/* mark (mark = 1) the elements of screened arrays further than their margin from activity, or
+ * (mark = 0) count the marked ones that came into action; at (x, v, acc, u, t) */
+static int screen(ftcas_instance* s, int mark, const double* x, const double* v, const double* acc, const double* u,
+                  const double* modes, double t, const double* c, int* count) {
+  const ftcas_model* m = s->m;
+  *count = 0;
+  for (int ia = 0; ia < m->narrays; ++ia) {
+    if (s->far_off[ia] < 0) continue;
+    const ftcas_array* a = &m->arrays[ia];
+    const double margin = m->kernels[a->kernel].active_margin;
+    unsigned char* far = s->far + s->far_off[ia];
+    gather_inputs(s, a, u);
+    for (int e = 0; e < a->count; ++e) {
+      if (!mark && !far[e]) continue;
+      gather(s, a, e, x, v, acc);
+      double act = 0.0;
+      if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
+        return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+      if (mark) {
+        far[e] = act < -margin;
+        *count += far[e];
+      } else if (act > 0.0) {
+        far[e] = 0;
+        (*count)++;
       }
     }
   }
@@ -232,11 +268,21 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
   s->xloc = dalloc(mx, &ok); s->vloc = dalloc(mx, &ok); s->aloc = dalloc(mx, &ok); s->uloc = dalloc(mu, &ok); s->rloc = dalloc(mx, &ok);
   s->jloc = dalloc(mj, &ok); s->yloc = dalloc(my > mmode ? my : mmode, &ok); s->mloc = dalloc(mm, &ok);
   s->y_all = dalloc(m->ny, &ok);
+  s->far_off = (int*)calloc(m->narrays ? m->narrays : 1, sizeof(int));
+  {
+    size_t nfar = 0;
+    for (int ia = 0; ia < m->narrays && s->far_off; ++ia) {
+      const ftcas_kernel* kk = &m->kernels[m->arrays[ia].kernel];
+      s->far_off[ia] = kk->active && kk->active_margin > 0.0 ? (int)nfar : -1;
+      if (s->far_off[ia] >= 0) nfar += (size_t)m->arrays[ia].count;
+    }
+    s->far = (unsigned char*)calloc(nfar ? nfar : 1, 1);
+  }
   s->arg = (const double**)calloc(sa, sizeof(double*));
   s->res = (double**)calloc(sr, sizeof(double*));
   s->iw = (int*)calloc(si ? si : 1, sizeof(int));
   s->w = dalloc(sw, &ok);
-  if (!ok || !s->lu_iwork || !s->arg || !s->res || !s->iw) {
+  if (!ok || !s->lu_iwork || !s->arg || !s->res || !s->iw || !s->far_off || !s->far) {
     ftcas_free(s);
     if (err) snprintf(err, errlen, "out of memory creating an instance of %d unknowns", nx);
     return NULL;
@@ -430,6 +476,19 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   for (int i = 0; i < nq; ++i) s->x[i] += h * s->v[i] + 0.5 * h * h * s->acc[i];
   for (int i = nq; i < nqz; ++i) s->x[i] += h * s->acc[i];
 
+  /* elements out of reach at the predicted end of the step are left out of its iterations */
+  int n_far = 0;
+  if (!s->no_screening) {
+    kinematics(s, h);
+    for (int i = 0; i < nx; ++i) s->xa[i] = (1.0 - af) * s->x[i] + af * s->x_old[i];
+    for (int i = 0; i < nq; ++i) s->va[i] = (1.0 - af) * s->v[i] + af * s->v_old[i];
+    for (int i = 0; i < nqz; ++i) s->acc_m[i] = (1.0 - am) * s->acc[i] + am * s->acc_old[i];
+    if ((st = screen(s, 1, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, &n_far))) {
+      restore(s);
+      return st;
+    }
+  }
+  s->screening = n_far > 0;
   st = FTCAS_ERR_NEWTON;
   int exhausted = 1;
   /* simplified Newton: factor the Jacobian on the first iteration and keep it while the corrections
@@ -458,7 +517,21 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       exhausted = 0;
       break;
     }
+    if (err <= 1.0 && s->screening) {
+      /* did a screened element come into action after all? then redo the step looking at everyone */
+      int woke = 0;
+      s->screening = 0;
+      if ((st = screen(s, 0, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, &woke))) { exhausted = 0; break; }
+      if (woke) {
+        restore(s);
+        s->no_screening = 1;
+        st = step_once(s, h, u_next);
+        s->no_screening = 0;
+        return st;
+      }
+    }
     if (err <= 1.0) {
+      s->screening = 0;
       kinematics(s, h);
       s->t += h;
       memcpy(s->u, u_next, sizeof(double) * m->nu);
@@ -474,6 +547,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     fail(s, FTCAS_ERR_NEWTON, "Newton did not converge in %d iterations at t=%.9g (h=%.3g); largest correction in %s",
          m->newton_max_iter, s->t + h, h, var_name(m, worst, buf, sizeof buf));
   }
+  s->screening = 0;
   restore(s);
   s->stats.failed_steps++;
   return st;

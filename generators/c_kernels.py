@@ -29,9 +29,9 @@ def kernel_source(model: FlatModel) -> str:
     for kernel in model.kernels:
         names = [f.name() for f in kernel.functions()[:4]]
         active = kernel.active.name() if kernel.has_activity else None
-        rows.append("  {\"%s\", %s, %s, %s, %s}" % (
+        rows.append("  {\"%s\", %s, %s, %s, %s, %r}" % (
             kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names),
-            active or "0", (active + "_work") if active else "0"))
+            active or "0", (active + "_work") if active else "0", float(kernel.active_margin)))
     table.append(f"static const ftcas_kernel ftcas_kernel_table[{max(len(rows), 1)}] = {{")
     table.append(",\n".join(rows))
     table.append("};")

@@ -164,6 +164,7 @@ class ElementBuilder:
         #: helpers that build shared sub-expressions once per element (e.g. the rim frame) keep them here
         self.shared: dict[str, object] = {}
         self.activity: ca.SX | None = None
+        self.activity_margin = 0.0
 
     # -- declarations -------------------------------------------------------------------
     def _fresh(self, name: str, table: dict, what: str) -> None:
@@ -309,13 +310,19 @@ class ElementBuilder:
             raise ModelError(f"{self.component_name}.{name}: outputs are scalars")
         self.outputs[name] = expr
 
-    def active_when(self, expr) -> None:
+    def active_when(self, expr, margin: float = 0.0) -> None:
         """Declare that the element contributes nothing (zero residual and Jacobian) unless expr > 0.
 
         The generated step skips such elements cheaply, e.g. tread blocks far from the road. The
         declaration must be conservative: wherever expr <= 0 the equations must really give zero.
+        With a ``margin`` (expr being a distance), elements further than the margin from activity at
+        the start of a step are not looked at again during its Newton iterations; the step checks them
+        once more at its end and is redone without screening if one came into action.
         """
+        if margin < 0:
+            raise ModelError(f"{self.component_name}: active_when margin must be >= 0")
         self.activity = ca.SX(expr)
+        self.activity_margin = float(margin)
 
     def update(self, mode: ca.SX, expr) -> None:
         """New value of a mode after each accepted step, from the state at the end of the step."""

@@ -63,6 +63,7 @@ class Kernel:
     output: ca.Function
     update: ca.Function
     active: ca.Function | None = None
+    active_margin: float = 0.0
 
     @property
     def has_activity(self) -> bool:
@@ -180,4 +181,5 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         output=function("output", [outputs], ["y"]),
         update=function("update", [updates], ["m_next"]),
         active=function("active", [b.activity], ["active"]) if b.activity is not None else None,
+        active_margin=b.activity_margin,
     )

@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 1
+ABI_VERSION = 2
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -34,7 +34,7 @@ class KernelStruct(C.Structure):
     _fields_ = [("name", C.c_char_p)] + [(n, _fn) for n in
                                           ("eval", "mass", "output", "update",
                                            "eval_work", "mass_work", "output_work", "update_work",
-                                           "active", "active_work")]
+                                           "active", "active_work")] + [("active_margin", C.c_double)]
 
 
 class ArrayStruct(C.Structure):

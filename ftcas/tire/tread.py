@@ -107,7 +107,9 @@ class TreadBlock(BeltComponent):
         pen = (H - p_tip0[2]) * n_z
         pen_rate = (Hx * v_base[0] + Hy * v_base[1] - v_base[2] + v_road[2]) * n_z
         contact = pen > 0
-        e.active_when(pen)        # out of contact a block applies no force: skip it in the step
+        # out of contact a block applies no force: skip it; more than 5 mm off the road at the start of
+        # a step, it is not looked at again until the step's end
+        e.active_when(pen, margin=5e-3)
         f_n = ca.if_else(contact, ca.fmax(c_n * pen + c_n3 * pen ** 3 + d_n * pen_rate, 0.0), 0.0)
 
         x_base = p_tip0[:2]
