@@ -109,8 +109,8 @@ def run_tire(args: argparse.Namespace) -> int:
     from ..rigs.rolling import RollingCase, cleat_run, free_rolling_radius, roll
     from ..road import Cleat
     from ..tire.model import Tire
-    from .cmd_rig import footprint_plot, static_plot
-    from .plots import cleat_plot, slip_plot, tire_modes_plot
+    from .cmd_rig import cleat_plot, footprint_plot, slip_plot, static_plot
+    from .plots import tire_modes_plot
 
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
@@ -134,11 +134,12 @@ def run_tire(args: argparse.Namespace) -> int:
         for a in alphas:
             r, _ = stages.run(f"slip: alpha = {a:g} deg", roll, tire, RollingCase(speed, alpha_deg=a, load=4000.0),
                               0.3, 2e-4, radius)
-            slip.append({"alpha_deg": a, **r.steady()})
-        plots["slip"] = slip_plot(slip, f"{tire.name}: side slip at 4 kN, {3.6 * speed:.0f} km/h", out / "slip.png")
+            slip.append({"alpha_deg": a, "kappa": 0.0, **r.steady()})
+        rig = argparse.Namespace(load=4000.0, speed=speed, camber=0.0, height=0.01, width=0.02)
+        plots["slip"] = slip_plot(tire, rig, slip, out / "slip.png")
         cleat_tire = Tire(tire.params, name=f"{tire.name}_cleat", road=Cleat(x0=1.0, height_m=0.01, width=0.02))
         cleat, _ = stages.run("cleat 10 x 20 mm at 36 km/h", cleat_run, cleat_tire, speed, 4000.0)
-        plots["cleat"] = cleat_plot([cleat], f"{tire.name}: 10 x 20 mm cleat, fixed axle, 4 kN", out / "cleat.png")
+        plots["cleat"] = cleat_plot(tire, rig, [cleat], out / "cleat.png")
     low = [m for m in modes if m.frequency_hz > 1.0]
     c_fa = -next(p for p in slip if p["alpha_deg"] == 1.0)["fy_n"]
     trail = next(p for p in slip if p["alpha_deg"] == 1.0)["mz_nm"] / c_fa

@@ -303,23 +303,11 @@ def run_static(args: argparse.Namespace) -> int:
 
 
 def static_plot(tire, points, path):
-    import numpy as np
-    from .plots import _figure, _save
-
-    fig = _figure(6.0, 4.5)
-    ax = fig.add_subplot()
-    d = np.array([0.0] + [1e3 * pt.deflection_m for pt in points])
-    fz = np.array([0.0] + [pt.load_n for pt in points])
-    ax.plot(d, fz, "-o", color="tab:blue", markersize=4, linewidth=1.2)
-    for x, y in zip(d[1:], fz[1:]):
-        ax.annotate(f"{x:.1f} mm", (x, y), textcoords="offset points", xytext=(6, -10), fontsize=8, color="0.3")
-    ax.set_xlabel("deflection (mm)")
-    ax.set_ylabel("vertical load (N)")
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    ax.grid(True, linewidth=0.3)
-    ax.set_title(f"{tire.name}: load-deflection on a flat plate", fontsize=10)
-    return _save(fig, path)
+    from .plots import curve_plot
+    d = [0.0] + [1e3 * pt.deflection_m for pt in points]
+    return curve_plot(d, [0.0] + [pt.load_n for pt in points], "deflection (mm)", "vertical load (N)",
+                      f"{tire.name}: load-deflection on a flat plate", path,
+                      labels=[None] + [f"{x:.1f} mm" for x in d[1:]])
 
 
 # -- footprint --------------------------------------------------------------------------------
@@ -626,20 +614,11 @@ def run_rolling_resistance(args: argparse.Namespace) -> int:
 
 
 def rolling_resistance_plot(tire, args, points, path):
-    from .plots import _figure, _save
-
-    fig = _figure(6.0, 4.5)
-    ax = fig.add_subplot()
+    from .plots import curve_plot
     pts = sorted(points, key=lambda p: p.speed_mps)
-    ax.plot([3.6 * p.speed_mps for p in pts], [1e3 * p.coefficient for p in pts], "-o", markersize=4,
-            linewidth=1.2, color="tab:blue")
-    ax.set_xlabel("speed (km/h)")
-    ax.set_ylabel("rolling resistance coefficient (N/kN)")
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    ax.grid(True, linewidth=0.3)
-    ax.set_title(f"{tire.name}: rolling resistance, Fz = {args.load:g} N, undriven wheel", fontsize=10)
-    return _save(fig, path)
+    return curve_plot([3.6 * p.speed_mps for p in pts], [1e3 * p.coefficient for p in pts], "speed (km/h)",
+                      "rolling resistance coefficient (N/kN)",
+                      f"{tire.name}: rolling resistance, Fz = {args.load:g} N, undriven wheel", path)
 
 
 # -- parking ----------------------------------------------------------------------------------
@@ -666,18 +645,10 @@ def run_parking(args: argparse.Namespace) -> int:
 
 
 def parking_plot(tire, args, res, path):
-    from .plots import _figure, _save
-
-    fig = _figure(6.0, 4.5)
-    ax = fig.add_subplot()
-    ax.plot(res.angle_deg, res.mz_nm, linewidth=1.2, color="tab:blue")
-    ax.axhline(0, color="0.5", linewidth=0.6)
-    ax.set_xlabel("steering angle (deg)")
-    ax.set_ylabel("bore torque Mz (N m)")
-    ax.set_xlim(left=0)
-    ax.grid(True, linewidth=0.3)
-    ax.set_title(f"{tire.name}: parking, Fz = {args.load:g} N, max |Mz| {res.max_torque_nm:.0f} N m", fontsize=10)
-    return _save(fig, path)
+    from .plots import curve_plot
+    return curve_plot(res.angle_deg, res.mz_nm, "steering angle (deg)", "bore torque Mz (N m)",
+                      f"{tire.name}: parking, Fz = {args.load:g} N, max |Mz| {res.max_torque_nm:.0f} N m", path,
+                      markers=False, from_zero=(True, False), zero_line=True)
 
 
 # -- run: prescribed rim motion ---------------------------------------------------------------

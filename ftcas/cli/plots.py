@@ -203,42 +203,24 @@ def tire_modes_plot(modes, theta, dof_names: list[str], belt_width: float, title
     return _save(fig, path)
 
 
-def slip_plot(points: list[dict], title: str, path: str | Path) -> Path:
-    """Side force and aligning torque versus slip angle (ISO: positive alpha, negative Fy)."""
-    fig = _figure(6.4, 5.6)
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    alpha = [p["alpha_deg"] for p in points]
-    ax1.plot(alpha, [p["fy_n"] for p in points], "-o", markersize=4)
-    ax2.plot(alpha, [p["mz_nm"] for p in points], "-o", markersize=4, color="tab:red")
-    ax1.set_ylabel("side force $F_y$ (N)")
-    ax2.set_ylabel("aligning torque $M_z$ (N m)")
-    ax2.set_xlabel("slip angle (deg)")
-    for ax in (ax1, ax2):
-        ax.grid(True, linewidth=0.3)
+
+def curve_plot(x, y, xlabel: str, ylabel: str, title: str, path: str | Path, markers: bool = True,
+               from_zero: tuple[bool, bool] = (True, True), zero_line: bool = False, labels=None):
+    """One measured curve as a rig reports it: points joined, axes from zero, grid; optional point labels."""
+    fig = _figure(6.0, 4.5)
+    ax = fig.add_subplot()
+    ax.plot(x, y, "-o" if markers else "-", color="tab:blue", markersize=4, linewidth=1.2)
+    for xi, yi, text in zip(x, y, labels or []):
+        if text:
+            ax.annotate(text, (xi, yi), textcoords="offset points", xytext=(6, -10), fontsize=8, color="0.3")
+    if zero_line:
         ax.axhline(0, color="0.5", linewidth=0.6)
-    ax1.set_title(title, fontsize=10)
-    return _save(fig, path)
-
-
-def cleat_plot(runs, title: str, path: str | Path) -> Path:
-    """Hub forces over the cleat against time, and their amplitude spectra (cleat test report)."""
-    fig = _figure(9.0, 6.0)
-    axes = fig.subplots(2, 2)
-    for run in runs:
-        label = f"{3.6 * run.speed_mps:.0f} km/h"
-        axes[0, 0].plot(1e3 * run.t, run.fx_n, linewidth=0.9, label=label)
-        axes[1, 0].plot(1e3 * run.t, run.fz_n, linewidth=0.9, label=label)
-        band = run.frequency_hz <= 250
-        axes[0, 1].plot(run.frequency_hz[band], run.fx_spectrum[band], linewidth=0.9, label=label)
-        axes[1, 1].plot(run.frequency_hz[band], run.fz_spectrum[band], linewidth=0.9, label=label)
-    axes[0, 0].set_ylabel("hub $F_x$ (N)")
-    axes[1, 0].set_ylabel("hub $F_z$ (N)")
-    axes[1, 0].set_xlabel("time (ms)")
-    axes[0, 1].set_ylabel("$|F_x|$ amplitude (N)")
-    axes[1, 1].set_ylabel("$|F_z|$ amplitude (N)")
-    axes[1, 1].set_xlabel("frequency (Hz)")
-    for ax in axes.ravel():
-        ax.grid(True, linewidth=0.3)
-    axes[0, 0].legend(fontsize=8)
-    fig.suptitle(title, fontsize=10)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if from_zero[0]:
+        ax.set_xlim(left=0)
+    if from_zero[1]:
+        ax.set_ylim(bottom=0)
+    ax.grid(True, linewidth=0.3)
+    ax.set_title(title, fontsize=10)
     return _save(fig, path)
