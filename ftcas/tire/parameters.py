@@ -8,6 +8,7 @@ meaning, so reading, writing, validation and documentation come from one table.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -214,9 +215,50 @@ def read_structure(pf: tir.PropertyFile) -> StructureParameters:
             values[k.name] = tir.convert(raw, k.dimension, scales) if pf.has(section, k.name) else raw
     params = StructureParameters(values, pf.path)
     params.validate(pf)
+    for section, keys in sections:
+        known = {k.name for k in keys}
+        for key, entry in pf.section(section).items():
+            if key not in known:
+                warnings.warn(f"{pf.path}:{entry.line}: [{section}] {entry.key}: unknown key, kept but not used",
+                              UnknownKeyWarning, stacklevel=2)
     return params
+
+
+class UnknownKeyWarning(UserWarning):
+    """A property file holds a key ftcas does not know: it is kept (and written back), not used."""
 
 
 def load(path: str | Path) -> tuple[StructureParameters, tir.PropertyFile]:
     pf = tir.read(path)
     return read_structure(pf), pf
+
+
+def to_property_file(params: StructureParameters, base: tir.PropertyFile | None = None,
+                     source: str = "<written>") -> tir.PropertyFile:
+    """The parameters as a property file in SI units: [UNITS] set to SI, the ftcas sections written with
+    every value, the other sections of ``base`` (header, model description, user-level data) kept."""
+    pf = tir.PropertyFile(source)
+    keep = [name for name in (base.order if base else []) if name not in
+            ("UNITS", "FTCAS_STRUCTURE", "FTCAS_NUMERICS", "OPERATING_CONDITIONS", "FTCAS_TREAD")]
+    header = [n for n in keep if n == "MDI_HEADER"]
+    for name in header:
+        pf.sections[name], pf.order = dict(base.sections[name]), pf.order + [name]
+    units = {"length": "meter", "force": "newton", "angle": "radians", "mass": "kg", "time": "second",
+             "pressure": "pascal"}
+    pf.sections["UNITS"] = {k: tir.Entry(k.upper(), v, 0, "UNITS") for k, v in units.items()}
+    pf.order.append("UNITS")
+    for name in keep:
+        if name not in header:
+            pf.sections[name], pf.order = dict(base.sections[name]), pf.order + [name]
+    for section, keys in params.sections():
+        unknown = {key: entry for key, entry in (base.section(section) if base else {}).items()
+                   if key not in {k.name for k in keys}}          # kept as they were, not used
+        pf.sections[section] = {k.name: tir.Entry(k.name, float(params.values[k.name]), 0, section) for k in keys}
+        pf.sections[section].update(unknown)
+        pf.order.append(section)
+    return pf
+
+
+def save(params: StructureParameters, path: str | Path, base: tir.PropertyFile | None = None) -> None:
+    """Write ``params`` so that reading the file back gives the same numbers, bit for bit."""
+    tir.write(to_property_file(params, base, str(path)), path)
