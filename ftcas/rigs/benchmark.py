@@ -4,7 +4,6 @@ the cost with segments and blocks per segment.
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
