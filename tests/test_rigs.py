@@ -121,3 +121,13 @@ def test_drum_with_a_cleat():
     assert run.peak_fz_n > 300
     t_peak = run.t[np.argmax(np.abs(run.fz_n - run.fz_n[0]))]
     assert t_peak == pytest.approx(0.3 / 10.0, abs=0.012)          # lead / speed, within half a contact length
+
+
+def test_loaded_modes_split_the_degenerate_pairs(tire):
+    """On the road the patch breaks the ring's symmetry: pairs that coincide on a free fixed rim split."""
+    from ftcas.rigs.modes import tire_modes
+    unloaded = [m for m in tire_modes(tire, fmax_hz=110) if m.plane == "in" and m.n == 2 and m.label == "bending"]
+    loaded = [m for m in tire_modes(tire, fmax_hz=110, load=4000.0)
+              if m.plane == "in" and m.n == 2 and m.label == "bending"]
+    assert len(unloaded) == 1 and unloaded[0].multiplicity == 2
+    assert len(loaded) == 2 and abs(loaded[0].frequency_hz - loaded[1].frequency_hz) > 1.0

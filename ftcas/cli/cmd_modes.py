@@ -88,6 +88,9 @@ def register(subparsers) -> None:
     p.add_argument("model", metavar="MODEL", help="tire property file (.tir)")
     p.add_argument("--speed", type=non_negative_float, default=0.0, metavar="V",
                    help="rolling speed in m/s: the rim spins at V / belt_radius (default 0)")
+    p.add_argument("--load", type=non_negative_float, default=None, metavar="F",
+                   help="modes of the tire standing on the road under F newton (fixed rim; needs a tire with "
+                        "tread and --speed 0)")
     p.add_argument("--fmax", type=positive_float, default=250.0, metavar="HZ",
                    help="highest rim-frame frequency listed, Hz (default 250)")
     p.add_argument("--pressure", type=non_negative_float, metavar="BAR",
@@ -107,7 +110,10 @@ def run(args: argparse.Namespace) -> int:
     pressure = None if args.pressure is None else args.pressure * BAR
     p = tire.params
     err.print(f"[dim]modes: {tire.name}, {tire.flat.nx} unknowns, {args.speed:g} m/s[/dim]")
-    modes = tire_modes(tire, speed=args.speed, fmax_hz=args.fmax, pressure=pressure)
+    if args.load is not None and (args.speed or not tire.params.has_tread or args.load <= 0):
+        raise UserError("--load needs a tire with tread ([FTCAS_TREAD]), a positive load and --speed 0",
+                        hint="e.g. ftcas modes models/passenger_205_55R16.tir --load 4000")
+    modes = tire_modes(tire, speed=args.speed, fmax_hz=args.fmax, pressure=pressure, load=args.load)
     if args.plot:
         from .plots import tire_modes_plot
         bar = (p.inflation_pressure if pressure is None else pressure) / BAR

@@ -136,13 +136,27 @@ def _classify(tire: Tire, shape_q: np.ndarray, omega_rim: float, f_hz: float) ->
     return plane, n, label, direction, fixed, D
 
 
+def loaded_equilibrium(tire: Tire, load: float, pressure: float | None = None):
+    """Instance at the static equilibrium standing on the road under ``load`` (N): tread tips stuck."""
+    from .loading import load_deflection, press
+    deflection = load_deflection(tire, [load], pressure=pressure)[0].deflection_m
+    return press(tire, deflection, increments=10, pressure=pressure)
+
+
 def tire_modes(tire: Tire, speed: float = 0.0, fmax_hz: float = 250.0, pressure: float | None = None,
-               inst=None, max_damping: float = 0.5) -> list[TireMode]:
+               inst=None, max_damping: float = 0.5, load: float | None = None) -> list[TireMode]:
     """Vibration modes up to ``fmax_hz`` (rim frame), sorted by frequency; degenerate pairs merged.
+
+    ``load`` (N): about the loaded static equilibrium on the road (fixed rim, tread tips stuck) instead
+    of the unloaded one; the speed must then be 0.
 
     Eigenvalues with a damping ratio above ``max_damping`` are relaxations of the first-order
     states (Maxwell arms, sliders) and are left out.
     """
+    if load is not None:
+        if speed:
+            raise SimulationError("modes of the loaded tire are about the standing equilibrium: give speed 0")
+        inst = inst or loaded_equilibrium(tire, load, pressure)
     inst = inst or equilibrium(tire, speed, pressure)
     lin = linearize(inst)
     lam, vecs = _eigen(lin, fmax_hz)
