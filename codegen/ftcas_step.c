@@ -25,6 +25,7 @@ struct ftcas_instance {
   double *xloc, *vloc, *aloc, *uloc, *rloc, *jloc, *yloc, *mloc;
   double* y_all;                      /* per-element outputs when the caller records only global ones */
   unsigned char* far;                 /* per element of screened arrays: out of reach for this step */
+  unsigned char* far_prev;            /* ... and for the step before: such elements need no mode update */
   int* far_off;                       /* per array: offset into far, -1 when not screened */
   int screening;                      /* 1 while a step's Newton iterations skip far elements */
   int no_screening;                   /* 1 while a step is redone without screening */
@@ -66,7 +67,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_work);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->far); free(s->far_off); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->far); free(s->far_prev); free(s->far_off); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s);
 }
 
@@ -277,12 +278,13 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
       if (s->far_off[ia] >= 0) nfar += (size_t)m->arrays[ia].count;
     }
     s->far = (unsigned char*)calloc(nfar ? nfar : 1, 1);
+    s->far_prev = (unsigned char*)calloc(nfar ? nfar : 1, 1);
   }
   s->arg = (const double**)calloc(sa, sizeof(double*));
   s->res = (double**)calloc(sr, sizeof(double*));
   s->iw = (int*)calloc(si ? si : 1, sizeof(int));
   s->w = dalloc(sw, &ok);
-  if (!ok || !s->lu_iwork || !s->arg || !s->res || !s->iw || !s->far_off || !s->far) {
+  if (!ok || !s->lu_iwork || !s->arg || !s->res || !s->iw || !s->far_off || !s->far || !s->far_prev) {
     ftcas_free(s);
     if (err) snprintf(err, errlen, "out of memory creating an instance of %d unknowns", nx);
     return NULL;
@@ -435,14 +437,18 @@ static void restore(ftcas_instance* s) {
   memcpy(s->acc, s->acc_old, sizeof(double) * (m->nq + m->nz));
 }
 
-static int update_modes(ftcas_instance* s, double h) {
+/* skip_far: elements screened out of this step and the one before keep their modes (an element that
+ * declares an activity distance must leave its modes alone while out of action) */
+static int update_modes_(ftcas_instance* s, double h, int skip_far) {
   const ftcas_model* m = s->m;
   const double c[6] = {0.0, 0.0, 0.0, 0.0, 0.0, h};
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
     if (!a->nmode) continue;
+    const int off = skip_far ? s->far_off[ia] : -1;
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
+      if (off >= 0 && s->far[off + e] && s->far_prev[off + e]) continue;
       gather(s, a, e, s->x, s->v, s->acc);
       if (call(s, a, e, K_UPDATE, s->modes, s->t, c, s->yloc, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "mode update failed on %s[%d]", a->name, e);
@@ -454,6 +460,19 @@ static int update_modes(ftcas_instance* s, double h) {
     }
   }
   return FTCAS_OK;
+}
+
+static int update_modes(ftcas_instance* s, double h) { return update_modes_(s, h, 0); }
+
+/* after an accepted step: the screening of this step becomes the previous one */
+static int update_modes_after_step(ftcas_instance* s, double h, int screened) {
+  int st = update_modes_(s, h, screened);
+  size_t nfar = 0;
+  for (int ia = 0; ia < s->m->narrays; ++ia)
+    if (s->far_off[ia] >= 0) nfar = (size_t)s->far_off[ia] + (size_t)s->m->arrays[ia].count;
+  if (screened) memcpy(s->far_prev, s->far, nfar);
+  else memset(s->far_prev, 0, nfar);
+  return st;
 }
 
 /* one generalized-alpha step of size h without halving */
@@ -531,6 +550,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       }
     }
     if (err <= 1.0) {
+      const int screened = n_far > 0 && !s->no_screening;
       s->screening = 0;
       kinematics(s, h);
       s->t += h;
@@ -538,7 +558,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       s->stats.steps++;
       s->stats.last_newton_iterations = it;
       if (h < s->stats.min_step) s->stats.min_step = h;
-      return update_modes(s, h);
+      return update_modes_after_step(s, h, screened);
     }
     st = FTCAS_ERR_NEWTON;
   }

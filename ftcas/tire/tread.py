@@ -67,7 +67,8 @@ class TreadBlock(BeltComponent):
                e.parameter("wlf_reference_temperature", 293.15, unit="K", positive=True))
         law = _symbolic_law(fr, wlf)
         temperature = e.input("tread_temperature", 293.15, unit="K")
-        tip = ca.vertcat(e.mode("tip_x", 0.0), e.mode("tip_y", 0.0))
+        tip_kept = ca.vertcat(e.mode("tip_x", 0.0), e.mode("tip_y", 0.0))
+        tip = tip_kept
         sliding = e.mode("sliding", 0.0)
         slip_prev = e.mode("slip_speed", 0.0)
         in_contact_prev = e.mode("contact", 0.0)
@@ -114,6 +115,11 @@ class TreadBlock(BeltComponent):
 
         x_base = p_tip0[:2]
         v_rel = v_base[:2] - v_road[:2]
+        # a block touching down in this step starts from where its undeformed tip was at the step's
+        # start, so out-of-contact blocks need no history update (the step may skip them)
+        n_dot = ca.cross(rim.omega, n_base) + ca.jtimes(n_base, dofs, rates)
+        v_tip0 = v_base + height * rim.to_global(n_dot)
+        tip = ca.if_else(in_contact_prev > 0.5, tip, x_base - h * v_tip0[:2])
         G = d_t * v_rel + c_t * (x_base - tip - h * v_road[:2])
         g_norm = ca.sqrt(ca.sumsqr(G) + 1e-18)
         pressure = f_n / area
@@ -133,7 +139,7 @@ class TreadBlock(BeltComponent):
             e.apply(port, ca.mtimes(ca.jacobian(r_tip0, port.q).T, f_rim))
 
         # after the step: advance the tip, switch stick/slide
-        new_tip = ca.if_else(contact, tip + h * (v_road[:2] + slip), x_base)
+        new_tip = ca.if_else(contact, tip + h * (v_road[:2] + slip), tip_kept)
         adhesion = law(0.0, pressure, temperature) * fscale * f_n
         slip_speed = ca.norm_2(slip)
         new_sliding = ca.if_else(contact, ca.if_else(sliding > 0.5, ca.if_else(slip_speed < stick_speed, 0.0, 1.0),
@@ -141,8 +147,8 @@ class TreadBlock(BeltComponent):
                                                      # sliding holds exactly mu F_n and must not chatter
                                                      ca.if_else(g_norm > adhesion * (1 + 1e-4), 1.0, 0.0)),
                                  0.0)
-        e.update(tip[0], new_tip[0])
-        e.update(tip[1], new_tip[1])
+        e.update(tip_kept[0], new_tip[0])
+        e.update(tip_kept[1], new_tip[1])
         e.update(sliding, new_sliding)
         e.update(slip_prev, ca.if_else(new_sliding > 0.5, ca.fmax(slip_speed, 0.0), 0.0))
         e.update(in_contact_prev, ca.if_else(contact, 1.0, 0.0))
