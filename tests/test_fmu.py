@@ -149,17 +149,10 @@ def test_nan_input_is_an_error_not_a_crash(fmus, version, how):
 
 
 def test_cli_export_fmu(tmp_path):
-    import argparse
-    from ftcas.cli import cmd_export_fmu
-
-    parser = argparse.ArgumentParser(prog="ftcas")
-    cmd_export_fmu.register(parser.add_subparsers(dest="command"))
+    from helpers import assert_user_error, ftcas
     out = tmp_path / "cli.fmu"
-    args = parser.parse_args(["export", "fmu", str(MODEL), "-o", str(out), "--fmi", "2", "--segments", "60",
-                              "--shapes", "3", "--blocks", "24", "--strips", "8"])
-    assert args.run(args) == 0
+    proc = ftcas("export", "fmu", MODEL, "-o", out, "--fmi", "2", "--segments", "60", "--shapes", "3",
+                 "--blocks", "24", "--strips", "8")
+    assert proc.returncode == 0, proc.stderr
     assert fmpy.validation.validate_fmu(str(out)) == []
-    bad = parser.parse_args(["export", "fmu", str(tmp_path / "missing.tir"), "-o", str(out)])
-    from ftcas.cli.common import UserError
-    with pytest.raises(UserError):
-        bad.run(bad)
+    assert_user_error(ftcas("export", "fmu", tmp_path / "missing.tir", "-o", out))

@@ -40,7 +40,8 @@ def register(subparsers) -> None:
         UserError("export: give a target", hint="ftcas export clib MODEL.tir -o DIR")))
 
 
-def _tire(args):
+def export_tire(args):
+    """The tire of an export command's MODEL, numerics flags and --road; user mistakes are UserErrors."""
     from ..errors import ModelError
     from ..road.surfaces import road_from_spec
     from ..tire.model import Tire
@@ -68,7 +69,7 @@ def _tire(args):
 def run_clib(args: argparse.Namespace) -> int:
     from ..generators.clib import export_clib
 
-    tire = _tire(args)
+    tire = export_tire(args)
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise UserError(f"{out}: exists and is not a directory", hint="give a directory for -o")

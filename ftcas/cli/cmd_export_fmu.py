@@ -55,41 +55,8 @@ def add_fmu_parser(export_subparsers) -> argparse.ArgumentParser:
     return f
 
 
-def register(subparsers) -> None:
-    """An ``export`` command holding only the ``fmu`` target (when cmd_export is not registered)."""
-    p = subparsers.add_parser("export", help="export a tire (fmu)", description="export a tire (fmu).")
-    sub = p.add_subparsers(dest="target", metavar="TARGET", title="targets")
-    add_fmu_parser(sub)
-    p.set_defaults(run=lambda args: (_ for _ in ()).throw(
-        UserError("export: give a target", hint="ftcas export fmu MODEL.tir -o tire.fmu")))
-
-
-def _tire(args):
-    from ..errors import ModelError
-    from ..road.surfaces import road_from_spec
-    from ..tire.model import Tire
-
-    path = Path(args.model)
-    hint = "give a tire property file, e.g. models/passenger_205_55R16.tir"
-    if path.suffix.lower() != ".tir":
-        raise UserError(f"{path}: not a tire property file (suffix {path.suffix or 'none'!r})", hint=hint)
-    if not path.is_file():
-        raise UserError(f"{path}: no such tire property file", hint=hint)
-    if args.shapes is not None and args.shapes < 0:
-        raise UserError(f"--shapes must be >= 0, got {args.shapes}")
-    try:
-        road = road_from_spec(args.road)
-    except ModelError as exc:
-        raise UserError(f"--road: {exc}", hint="e.g. --road flat or --road cleat:height=0.01,width=0.02,x0=1.0") \
-            from None
-    tire = Tire.from_file(path, segments=args.segments, shapes=args.shapes, blocks=args.blocks, strips=args.strips,
-                          road=road)
-    if not tire.params.has_tread:
-        raise UserError(f"{path}: no [FTCAS_TREAD] section: the exported tire needs road contact", hint=hint)
-    return tire
-
-
 def run_fmu(args: argparse.Namespace) -> int:
+    from .cmd_export import export_tire as _tire
     from ..generators.fmu import FmuExportError, export_fmu
 
     out = Path(args.output)
