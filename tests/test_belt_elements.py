@@ -137,8 +137,8 @@ def test_negative_stiffness_names_the_key(tmp_path):
 def test_segment_count_out_of_range_names_the_key(tmp_path):
     with pytest.raises(ModelError, match=r"belt_segments = 400: must be <= 360"):
         Tire.from_file(_edited(tmp_path, "belt_segments", "400"))
-    with pytest.raises(ModelError, match=r"belt_segments = 30: must be >= 60"):
-        Tire.from_file(ROOT / "models" / "validation" / "ring_foundation.tir", segments=30)
+    with pytest.raises(ModelError, match=r"belt_segments = 12: must be >= 16"):
+        Tire.from_file(ROOT / "models" / "validation" / "ring_foundation.tir", segments=12)
 
 
 def test_unreadable_values_name_file_and_line(tmp_path):

@@ -193,6 +193,31 @@ class FlatModel:
                            ["x", "v", "a", "u", "m", "p", "t"], ["r"])
 
     @cached_property
+    def residual_function_mx(self) -> ca.Function:
+        """The same residual as :attr:`residual_function`, built from MX calls of the mapped element
+        kernels instead of one inlined SX expression: derivatives (an optimiser's Hessian) are then
+        taken kernel by kernel, which keeps them small for large models."""
+        x, v, a = ca.MX.sym("x", self.nx), ca.MX.sym("v", self.nq), ca.MX.sym("a", self.nq)
+        u, m = ca.MX.sym("u", self.nu), ca.MX.sym("m", self.nmode)
+        p, t = ca.MX.sym("p", len(self.param_vector())), ca.MX.sym("t")
+        r = ca.MX.zeros(self.nx)
+        for lay, (r_loc, _) in self._mapped("eval", x, v, a, u, m, p, t, ca.DM([1, 1, 1, 1, 1, 0])):
+            r += ca.mtimes(self._scatter_matrix(lay), ca.vec(r_loc))
+        return ca.Function(f"{self.name}_residual_mx", [x, v, a, u, m, p, t], [r],
+                           ["x", "v", "a", "u", "m", "p", "t"], ["r"])
+
+    @cached_property
+    def output_function_mx(self) -> ca.Function:
+        """:attr:`output_function` from MX calls of the mapped kernels (see residual_function_mx)."""
+        x, v, a = ca.MX.sym("x", self.nx), ca.MX.sym("v", self.nq), ca.MX.sym("a", self.nq)
+        u, m = ca.MX.sym("u", self.nu), ca.MX.sym("m", self.nmode)
+        p, t = ca.MX.sym("p", len(self.param_vector())), ca.MX.sym("t")
+        parts = [ca.vec(y) for _, y in self._mapped("output", x, v, a, u, m, p, t, ca.DM([1, 1, 1, 1, 1, 0]))]
+        y = ca.vertcat(*parts) if parts else ca.MX(0, 1)
+        return ca.Function(f"{self.name}_outputs_mx", [x, v, a, u, m, p, t], [y],
+                           ["x", "v", "a", "u", "m", "p", "t"], ["y"])
+
+    @cached_property
     def depends_on_acceleration(self) -> bool:
         """True when some element has state-dependent inertia (it reads accelerations)."""
         x, v, a, u, m, p, t, c = self._symbols

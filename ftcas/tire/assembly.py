@@ -10,7 +10,7 @@ from .belt import (BeltJoint, BeltLink, BeltNode, RimContact, Sidewall, Sidewall
                    lateral_shape_values, node_position)
 from .parameters import StructureParameters
 from .rim import FreeRim
-from .tread import TreadBlock
+from .tread import SmoothTreadBlock, TreadBlock
 from ..road import FlatRoad
 
 HUB_OUTPUTS = [f"hub_{kind}_{axis}" for kind in ("force", "moment") for axis in "xyz"]
@@ -28,9 +28,13 @@ def reference_geometry(radius: float, segments: int) -> dict:
 
 
 def build_structure(params: StructureParameters, name: str = "tire", system: System | None = None,
-                    free_rim: bool = False, road=None) -> System:
+                    free_rim: bool = False, road=None, prefix: str = "", smooth: bool = False) -> System:
     """The belt, sidewalls, dynamic stiffening, hysteresis and rim contact, on a rim moved by inputs
-    or, with ``free_rim``, on a rim body with its own mass and inertia under applied hub loads."""
+    or, with ``free_rim``, on a rim body with its own mass and inertia under applied hub loads.
+
+    ``prefix`` names this tire's element arrays and outputs (several tires in one system, e.g. a half
+    car); ``smooth`` replaces the non-smooth parts (stick/slip tread tips, Coulomb sliders in the
+    side wall) by smooth approximations for gradient-based optimisation (see SmoothTreadBlock)."""
     v = params.values
     n, x = params.segments, params.shapes
     R, width = v["belt_radius"], v["belt_width"]
@@ -38,13 +42,14 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
     theta, arc, chord = geo["theta"], geo["arc"], geo["chord"]
     sys = system or System(name)
     opts = {"shapes": x, "free_rim": free_rim}
-    nodes = sys.add("belt", BeltNode(**opts), count=n, mass=v["belt_mass_per_length"] * arc,
+    hysteresis_opts = {**opts, "smooth": True} if smooth else opts
+    nodes = sys.add(prefix + "belt", BeltNode(**opts), count=n, mass=v["belt_mass_per_length"] * arc,
                     rotary_inertia=v["belt_rotary_inertia_per_length"] * arc, theta=theta, radius=R,
                     centrifugal_tension_share=v["centrifugal_tension_share"], gravity=v["gravity"])
     next_ = np.roll(np.arange(n), -1)
     prev_ = np.roll(np.arange(n), 1)
 
-    sidewall = sys.add("sidewall", Sidewall(belt_width=width, **opts), count=n, theta=theta, radius=R, length=arc,
+    sidewall = sys.add(prefix + "sidewall", Sidewall(belt_width=width, **opts), count=n, theta=theta, radius=R, length=arc,
                        radial_stiffness=v["sidewall_radial_stiffness"],
                        radial_stiffness_per_pressure=v["sidewall_radial_stiffness_per_pressure"],
                        radial_progressivity=v["sidewall_radial_progressivity"],
@@ -59,14 +64,14 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
     rim_side = [sidewall]
     sys.connect(sidewall.port("node"), nodes.port("node"))
     if v["radial_dynamic_stiffness"] > 0 or v["tangential_dynamic_stiffness"] > 0:
-        maxwell = sys.add("maxwell", SidewallMaxwell(**opts), count=n, theta=theta, radius=R, length=arc,
+        maxwell = sys.add(prefix + "maxwell", SidewallMaxwell(**opts), count=n, theta=theta, radius=R, length=arc,
                           time_constant=v["dynamic_stiffening_time_constant"],
                           radial_stiffness=v["radial_dynamic_stiffness"],
                           tangential_stiffness=v["tangential_dynamic_stiffness"])
         sys.connect(maxwell.port("node"), nodes.port("node"))
         rim_side.append(maxwell)
     if v["radial_friction_force"] > 0 or v["tangential_friction_force"] > 0:
-        friction = sys.add("hysteresis", SidewallFriction(**opts), count=n, theta=theta, radius=R, length=arc,
+        friction = sys.add(prefix + "hysteresis", SidewallFriction(**hysteresis_opts), count=n, theta=theta, radius=R, length=arc,
                            relaxation_time=v["friction_relaxation_time"],
                            radial_stiffness=v["radial_friction_stiffness"], radial_force=v["radial_friction_force"],
                            tangential_stiffness=v["tangential_friction_stiffness"],
@@ -74,23 +79,23 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
         sys.connect(friction.port("node"), nodes.port("node"))
         rim_side.append(friction)
     if v["rim_contact_stiffness"] > 0:
-        contact = sys.add("rim_contact", RimContact(belt_width=width, rim_width=v["rim_width"], **opts), count=n,
+        contact = sys.add(prefix + "rim_contact", RimContact(belt_width=width, rim_width=v["rim_width"], **opts), count=n,
                           theta=theta, radius=R, length=arc, rim_radius=v["rim_radius"],
                           inner_offset=v["belt_inner_offset"], stiffness=v["rim_contact_stiffness"],
                           progressivity=v["rim_contact_progressivity"])
         sys.connect(contact.port("node"), nodes.port("node"))
         rim_side.append(contact)
-        sys.output("rim_contact_force", contact, "contact_force")
+        sys.output(prefix + "rim_contact_force", contact, "contact_force")
 
     # the inflated shape at nominal pressure is the reference: the chords are pre-stretched to carry it
     tension0 = v["nominal_pressure"] * v["pressurized_width"] * R * math.cos(math.pi / n)
-    links = sys.add("link", BeltLink(shapes=x), count=n, theta_a=theta, theta_b=theta[next_] + 2 * math.pi * (next_ == 0),
+    links = sys.add(prefix + "link", BeltLink(shapes=x), count=n, theta_a=theta, theta_b=theta[next_] + 2 * math.pi * (next_ == 0),
                     radius=R, reference_length=chord, rest_length=chord / (1 + tension0 / v["belt_extension_stiffness"]),
                     extension_stiffness=v["belt_extension_stiffness"], torsion_stiffness=v["belt_torsion_stiffness"],
                     pressurized_width=v["pressurized_width"])
     sys.connect(links.port("a"), nodes.port("node"))
     sys.connect(links.port("b"), nodes.port("node")[next_])
-    joints = sys.add("joint", BeltJoint(shapes=x, belt_width=width), count=n, theta_prev=theta[prev_], theta=theta,
+    joints = sys.add(prefix + "joint", BeltJoint(shapes=x, belt_width=width), count=n, theta_prev=theta[prev_], theta=theta,
                      theta_next=theta[next_], radius=R, reference_length=chord, reference_angle=geo["joint_angle"],
                      in_plane_bending_stiffness=v["belt_in_plane_bending_stiffness"],
                      out_of_plane_bending_stiffness=v["belt_out_of_plane_bending_stiffness"],
@@ -100,23 +105,23 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
     sys.connect(joints.port("next"), nodes.port("node")[next_])
 
     if params.has_tread:
-        add_tread(sys, params, nodes, road or FlatRoad(), free_rim)
+        add_tread(sys, params, nodes, road or FlatRoad(), free_rim, prefix, smooth)
     if free_rim:
-        rim = sys.add("rim", FreeRim(), mass=v["rim_mass"], spin_inertia=v["rim_spin_inertia"], gravity=v["gravity"])
+        rim = sys.add(prefix + "rim", FreeRim(), mass=v["rim_mass"], spin_inertia=v["rim_spin_inertia"], gravity=v["gravity"])
         rim.set_start("z", R + (v["tread_height"] if params.has_tread else 0.0))   # standing, unloaded
-        frame_users = [nodes] + rim_side + ([sys.arrays["tread"]] if params.has_tread else [])
+        frame_users = [nodes] + rim_side + ([sys.arrays[prefix + "tread"]] if params.has_tread else [])
         for arr in frame_users:
             sys.connect(arr.port("rim"), rim.port("rim")[np.zeros(arr.count, dtype=int)])
         for out in ("x", "y", "z", "spin", "spin_rate"):
-            sys.output(f"rim_{out}", rim, out)
-    sys.output("kinetic_energy", nodes, "kinetic_energy_rim_frame")
-    sys.output("potential_energy", nodes, "frame_potential")
+            sys.output(prefix + f"rim_{out}", rim, out)
+    sys.output(prefix + "kinetic_energy", nodes, "kinetic_energy_rim_frame")
+    sys.output(prefix + "potential_energy", nodes, "frame_potential")
     for arr in (sidewall, links, joints):
-        sys.output("potential_energy", arr, "potential_energy")
-    sys.output("sidewall_dissipation", sidewall, "dissipation")
+        sys.output(prefix + "potential_energy", arr, "potential_energy")
+    sys.output(prefix + "sidewall_dissipation", sidewall, "dissipation")
     for out in HUB_OUTPUTS:
         for arr in rim_side:
-            sys.output(out, arr, out)
+            sys.output(prefix + out, arr, out)
     return sys
 
 
@@ -137,7 +142,8 @@ def tread_layout(params: StructureParameters) -> dict:
     return {"segment": seg, "xi": xi, "y": y, "area": area, "count": n * per}
 
 
-def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: bool):
+def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: bool, prefix: str = "",
+              smooth: bool = False):
     v = params.values
     n = params.segments
     lay = tread_layout(params)
@@ -160,8 +166,9 @@ def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: b
                                                                                               ("sin", np.sin))}
     psi = lateral_shape_values(params.shapes, lay["y"], v["belt_width"])
     shapes = {f"psi_{k + 1}": psi[:, k] for k in range(params.shapes)}
-    blocks = sys.add("tread", TreadBlock(shapes=params.shapes, belt_width=v["belt_width"], free_rim=free_rim,
-                                         road=road), count=lay["count"], **trig, **shapes,
+    block_type = SmoothTreadBlock if smooth else TreadBlock
+    blocks = sys.add(prefix + "tread", block_type(shapes=params.shapes, belt_width=v["belt_width"],
+                                                   free_rim=free_rim, road=road), count=lay["count"], **trig, **shapes,
                      xi=lay["xi"], y=lay["y"],
                      radius=v["belt_radius"], height=v["tread_height"], area=area,
                      normal_stiffness=v["tread_normal_stiffness"] * area,
@@ -175,8 +182,8 @@ def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: b
     sys.connect(blocks.port("a"), nodes.port("node")[seg])
     sys.connect(blocks.port("b"), nodes.port("node")[nxt])
     for out in ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z"):
-        sys.output(f"road_{out}", blocks, out)
-    sys.output("contact_blocks", blocks, "contact")
-    sys.output("sliding_blocks", blocks, "sliding")
-    sys.output("friction_power", blocks, "friction_power")
+        sys.output(prefix + f"road_{out}", blocks, out)
+    sys.output(prefix + "contact_blocks", blocks, "contact")
+    sys.output(prefix + "sliding_blocks", blocks, "sliding")
+    sys.output(prefix + "friction_power", blocks, "friction_power")
     return blocks

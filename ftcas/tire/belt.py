@@ -38,6 +38,7 @@ import casadi as ca
 import numpy as np
 
 from ..modeling.component import Component, ElementBuilder
+from ..modeling.smooth import smooth_relu
 from .rim import rim_frame
 
 BASE_DOFS = ("u", "v", "w", "beta")
@@ -257,6 +258,7 @@ class SidewallFriction(BeltComponent):
     The slider position is a state; its mode is 0 (stick) or +-1 (sliding in that direction). Sliding
     relaxes the spring force onto the limit within ``relaxation_time``; the mode switches after each
     step: stick -> slide when |F| > limit, slide -> stick when the force falls back below it.
+    Option ``smooth=True``: no modes, a smooth creep law instead (for optimisation only).
     """
 
     def define(self, e: ElementBuilder) -> None:
@@ -268,14 +270,21 @@ class SidewallFriction(BeltComponent):
             k = e.parameter(f"{name}_stiffness", 0.0, min=0.0) * length
             limit = e.parameter(f"{name}_force", 0.0, min=0.0) * length
             s = e.state(f"{name}_slider", nominal=1e-3, unit="m")
-            mode = e.mode(f"{name}_sliding", 0.0)
             f = k * (delta - s.value)
-            # sliding: the slider follows so that the force relaxes to mode * limit
-            target = delta - mode * limit / ca.fmax(k, 1e-30)
-            e.der(s, ca.if_else(mode == 0, 0.0, (target - s.value) / relax))
-            e.update(mode, ca.if_else(mode == 0,
-                                      ca.if_else(ca.fabs(f) > limit, ca.sign(f), 0.0),
-                                      ca.if_else(mode * f < limit, 0.0, mode)))
+            if self.options.get("smooth"):
+                # for optimisation: the slider creeps at the rate sliding would give, (|f| - limit) /
+                # (k relax), with the switch rounded over 5 % of the limit: no modes, smooth in f
+                eps = 0.05 * limit + 1e-9
+                over = smooth_relu(f - limit, eps) - smooth_relu(-f - limit, eps)
+                e.der(s, over / (ca.fmax(k, 1e-30) * relax))
+            else:
+                mode = e.mode(f"{name}_sliding", 0.0)
+                # sliding: the slider follows so that the force relaxes to mode * limit
+                target = delta - mode * limit / ca.fmax(k, 1e-30)
+                e.der(s, ca.if_else(mode == 0, 0.0, (target - s.value) / relax))
+                e.update(mode, ca.if_else(mode == 0,
+                                          ca.if_else(ca.fabs(f) > limit, ca.sign(f), 0.0),
+                                          ca.if_else(mode * f < limit, 0.0, mode)))
             gen -= f * ca.gradient(delta, node.q)
             e.output(f"{name}_force", f)
         e.apply(node, gen)

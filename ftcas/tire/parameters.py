@@ -105,7 +105,8 @@ TREAD_KEYS = [
 ]
 
 NUMERICS_KEYS = [
-    Key("belt_segments", {}, 80, min=60, max=360, doc="number of belt segments"),
+    Key("belt_segments", {}, 80, min=16, max=360,
+        doc="number of belt segments (60-360 for ride and durability; down to 16 for optimisation studies)"),
     Key("shape_functions", {}, 0, min=0, max=7, doc="lateral bending shape functions per segment"),
     Key("blocks_per_segment", {}, 40, min=10, max=100, doc="tread blocks per belt segment (15 in real-time sets)"),
     Key("tread_strips", {}, 8, min=1, max=20, doc="strips of blocks across the tread width"),

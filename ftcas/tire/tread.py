@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import casadi as ca
 
+from ..modeling.smooth import smooth_relu, smooth_step
 from .belt import BeltComponent, basis, node_position
 from .friction import KINDS, LEVELS, FrictionLaw
 from .rim import rim_frame
@@ -43,7 +44,8 @@ class TreadBlock(BeltComponent):
         return (*super().structure_key()[:2], tuple(sorted(opts.items())),
                 tuple(sorted(road.describe().items())))
 
-    def define(self, e) -> None:
+    def _contact_geometry(self, e) -> dict:
+        """Ports, parameters, base point, normal and road plane of the block (shared by both contact laws)."""
         shapes, road = self.shapes, self.options["road"]
         a, b = e.port("a", 4 + shapes), e.port("b", 4 + shapes)
         # angles enter through their cosines and sines, and the lateral shapes through their values at
@@ -67,11 +69,6 @@ class TreadBlock(BeltComponent):
                e.parameter("wlf_reference_temperature", 293.15, unit="K", positive=True))
         law = _symbolic_law(fr, wlf)
         temperature = e.input("tread_temperature", 293.15, unit="K")
-        tip_kept = ca.vertcat(e.mode("tip_x", 0.0), e.mode("tip_y", 0.0))
-        tip = tip_kept
-        sliding = e.mode("sliding", 0.0)
-        slip_prev = e.mode("slip_speed", 0.0)
-        in_contact_prev = e.mode("contact", 0.0)
         h = e.step_size
         rim = rim_frame(e, self.free_rim)
         t = e.time
@@ -107,6 +104,50 @@ class TreadBlock(BeltComponent):
         n_road = ca.vertcat(-Hx, -Hy, 1.0) * n_z
         pen = (H - p_tip0[2]) * n_z
         pen_rate = (Hx * v_base[0] + Hy * v_base[1] - v_base[2] + v_road[2]) * n_z
+        return dict(a=a, b=b, c_n=c_n, c_n3=c_n3, d_n=d_n, c_t=c_t, d_t=d_t, stick_speed=stick_speed, area=area,
+                    law=law, temperature=temperature, h=h, rim=rim, height=height, dofs=dofs, rates=rates,
+                    r_base=r_base, n_base=n_base, p_base=p_base, v_base=v_base, p_tip0=p_tip0, Hx=Hx, Hy=Hy,
+                    v_road=v_road, fscale=fscale, n_road=n_road, pen=pen, pen_rate=pen_rate)
+
+    def _apply_road_force(self, e, g: dict, f_n, f_tip):
+        """Road on block: normal push, and the tip's pull back along the road. The block is a lever
+        standing on its segment: the force acts at the undeformed tip, so the belt also takes the
+        block's moment (through the chord normal) and the contact forces keep their lever arm."""
+        force = f_n * g["n_road"] - ca.vertcat(f_tip, g["Hx"] * f_tip[0] + g["Hy"] * f_tip[1])
+        f_rim = g["rim"].to_rim(force)
+        r_tip0 = g["r_base"] + g["height"] * g["n_base"]
+        for port in (g["a"], g["b"]):
+            e.apply(port, ca.mtimes(ca.jacobian(r_tip0, port.q).T, f_rim))
+        return force
+
+    def _contact_outputs(self, e, g: dict, force, f_n, contact, sliding, friction_power):
+        e.output("normal_force", f_n)
+        e.output("force_x", force[0])
+        e.output("force_y", force[1])
+        e.output("force_z", force[2])
+        e.output("contact", contact)
+        e.output("sliding", sliding)
+        e.output("pressure", f_n / g["area"])
+        e.output("friction_power", friction_power)
+        e.output("x", g["p_tip0"][0])
+        e.output("y", g["p_tip0"][1])
+        lever = g["p_tip0"] - g["rim"].position
+        moment = ca.cross(lever, force)
+        for i, axis in enumerate("xyz"):
+            e.output(f"moment_{axis}", moment[i])
+
+    def define(self, e) -> None:
+        g = self._contact_geometry(e)
+        a, b, c_n, c_n3, d_n, c_t, d_t = (g[k] for k in ("a", "b", "c_n", "c_n3", "d_n", "c_t", "d_t"))
+        law, temperature, h, rim, height = (g[k] for k in ("law", "temperature", "h", "rim", "height"))
+        dofs, rates, n_base, v_base, p_tip0 = (g[k] for k in ("dofs", "rates", "n_base", "v_base", "p_tip0"))
+        v_road, fscale, pen, pen_rate, stick_speed = (g[k] for k in ("v_road", "fscale", "pen", "pen_rate",
+                                                                    "stick_speed"))
+        tip_kept = ca.vertcat(e.mode("tip_x", 0.0), e.mode("tip_y", 0.0))
+        tip = tip_kept
+        sliding = e.mode("sliding", 0.0)
+        slip_prev = e.mode("slip_speed", 0.0)
+        in_contact_prev = e.mode("contact", 0.0)
         contact = pen > 0
         # out of contact a block applies no force: skip it; more than 5 mm off the road at the start of
         # a step, it is not looked at again until the step's end
@@ -122,21 +163,14 @@ class TreadBlock(BeltComponent):
         tip = ca.if_else(in_contact_prev > 0.5, tip, x_base - h * v_tip0[:2])
         G = d_t * v_rel + c_t * (x_base - tip - h * v_road[:2])
         g_norm = ca.sqrt(ca.sumsqr(G) + 1e-18)
-        pressure = f_n / area
+        pressure = f_n / g["area"]
         mu = law(slip_prev, pressure, temperature) * fscale
         limit = mu * f_n
         f_slide = G / g_norm * ca.fmin(g_norm, limit)
         f_tip = ca.if_else(contact, ca.if_else(sliding > 0.5, f_slide, G), ca.SX.zeros(2))
         slip = ca.if_else(sliding > 0.5, ca.fmax(g_norm - limit, 0.0) / (d_t + c_t * h), 0.0) * G / g_norm
 
-        # force of the road on the block: normal push, and the tip's pull back along the road. The block
-        # is a lever standing on its segment: the force acts at the undeformed tip, so the belt also
-        # takes the block's moment (through the chord normal) and the contact forces keep their lever arm
-        force = f_n * n_road - ca.vertcat(f_tip, Hx * f_tip[0] + Hy * f_tip[1])
-        f_rim = rim.to_rim(force)
-        r_tip0 = r_base + height * n_base
-        for port in (a, b):
-            e.apply(port, ca.mtimes(ca.jacobian(r_tip0, port.q).T, f_rim))
+        force = self._apply_road_force(e, g, f_n, f_tip)
 
         # after the step: advance the tip, switch stick/slide
         new_tip = ca.if_else(contact, tip + h * (v_road[:2] + slip), tip_kept)
@@ -153,20 +187,41 @@ class TreadBlock(BeltComponent):
         e.update(slip_prev, ca.if_else(new_sliding > 0.5, ca.fmax(slip_speed, 0.0), 0.0))
         e.update(in_contact_prev, ca.if_else(contact, 1.0, 0.0))
 
-        e.output("normal_force", f_n)
-        e.output("force_x", force[0])
-        e.output("force_y", force[1])
-        e.output("force_z", force[2])
-        e.output("contact", ca.if_else(contact, 1.0, 0.0))
-        e.output("sliding", ca.if_else(contact, sliding, 0.0))
-        e.output("pressure", pressure)
-        e.output("friction_power", ca.dot(f_tip, slip))
-        e.output("x", x_base[0])
-        e.output("y", x_base[1])
-        lever = p_tip0 - rim.position
-        moment = ca.cross(lever, force)
-        for i, axis in enumerate("xyz"):
-            e.output(f"moment_{axis}", moment[i])
+        self._contact_outputs(e, g, force, f_n, ca.if_else(contact, 1.0, 0.0), ca.if_else(contact, sliding, 0.0),
+                              ca.dot(f_tip, slip))
+
+
+class SmoothTreadBlock(TreadBlock):
+    """The tread block with its non-smooth parts replaced, for gradient-based optimisation only.
+
+    Same geometry, road plane, stiffness and friction curve as :class:`TreadBlock`, but
+
+    * the normal force is rounded at touch-down: F_n = smooth_relu(c_n pen + c_n3 pen^3 + d_n pen',
+      c_n eps) * smooth_step(pen, eps), eps = 0.1 mm, so a block has no force switch;
+    * the tip has no history: regularised Coulomb friction F_t = mu(|v|, p, T) F_n v / sqrt(|v|^2 +
+      v_s^2) against the base's slip velocity v, v_s = ``creep_speed`` (0.3 m/s). Sticking becomes a
+      viscous creep (mu F_n / v_s per block; a free-rolling tire then slips by a few cm/s), which keeps
+      the rolling tire's vertical dynamics while making every force a smooth function of the state;
+      a much smaller v_s makes the creep so stiff that Newton steps of milliseconds fail.
+
+    No modes, no step-size dependence, no activity screening: the model is an ordinary smooth DAE,
+    and an optimal control found with it is replayed in the full model (``ftcas.ocp``).
+    """
+    pen_eps = 1e-4
+    creep_speed = 0.3
+
+    def define(self, e) -> None:
+        g = self._contact_geometry(e)
+        pen, pen_rate, v_base, v_road = g["pen"], g["pen_rate"], g["v_base"], g["v_road"]
+        eps = self.pen_eps
+        f_raw = g["c_n"] * pen + g["c_n3"] * pen ** 3 + g["d_n"] * pen_rate
+        f_n = smooth_relu(f_raw, g["c_n"] * eps) * smooth_step(pen, eps)
+        v_rel = v_base[:2] - v_road[:2]
+        speed = ca.sqrt(ca.sumsqr(v_rel) + 1e-12)
+        mu = g["law"](speed, f_n / g["area"], g["temperature"]) * g["fscale"]
+        f_tip = mu * f_n * v_rel / ca.sqrt(ca.sumsqr(v_rel) + self.creep_speed ** 2)
+        force = self._apply_road_force(e, g, f_n, f_tip)
+        self._contact_outputs(e, g, force, f_n, smooth_step(pen, eps), ca.SX(0), ca.dot(f_tip, v_rel))
 
 
 def _symbolic_law(fr: dict, wlf):
