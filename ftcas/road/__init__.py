@@ -4,15 +4,15 @@ A road is evaluated inside every tread block's kernel, so it is compiled into th
 with the tire: no Python in the loop. Geometry is fixed when the model is built; what changes
 during a run (friction scaling, a hydropulser's height, a flat belt's speed) is an input.
 
-Obstacles: Cleat, Plank, Pothole, Ramp; profiles: Sine, SineSweep, StochasticRoad (ISO 8608);
+Obstacles: Cleat, Plank, Pothole, Ramp, Bump; profiles: Sine, SineSweep, StochasticRoad (ISO 8608);
 measured surfaces: GridRoad (csv / npz heights, interpolated in the generated code), CrgRoad
 (OpenCRG through pycrg); rigs: Drum, FlatBelt, Hydropulser (inputs), HydropulserFunction (built-in sine).
 """
 from .crg import CrgRoad
 from .grid import GridRoad
-from .surfaces import (ISO8608_GD0, Cleat, Drum, FlatBelt, FlatRoad, Hydropulser, HydropulserFunction, Plank,
+from .surfaces import (ISO8608_GD0, Bump, Cleat, Drum, FlatBelt, FlatRoad, Hydropulser, HydropulserFunction, Plank,
                        Pothole, Ramp, Road, Sine, SineSweep, StochasticRoad, Surface, road_from_spec)
 
 __all__ = ["Road", "Surface", "FlatRoad", "Cleat", "Sine", "Drum", "FlatBelt", "Hydropulser", "road_from_spec",
            "Plank", "Pothole", "Ramp", "SineSweep", "StochasticRoad", "ISO8608_GD0", "GridRoad", "CrgRoad",
-           "HydropulserFunction"]
+           "HydropulserFunction", "Bump"]

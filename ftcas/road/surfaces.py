@@ -264,6 +264,28 @@ class Ramp(Road):
 
 
 @dataclass
+class Bump(Road):
+    """A raised-cosine bump across the road: h = height (1 - cos(2 pi (x - x0) / length)) / 2 over
+    x0 <= x <= x0 + length (C1, the classic ride-comfort test obstacle), flat elsewhere."""
+    x0: float = 0.0
+    height_m: float = 0.02
+    length: float = 0.5
+    name: str = "bump"
+
+    def __post_init__(self):
+        _check("bump", height=(self.height_m, self.height_m != 0, "non-zero (m; negative: a dip)"),
+               length=(self.length, self.length > 0, "> 0 m"))
+
+    def describe(self):
+        return {"type": self.name, "x0": self.x0, "height": self.height_m, "length": self.length}
+
+    def shape(self, x, y, t, e):
+        s = (x - self.x0) / self.length
+        inside = ca.logic_and(s > 0, s < 1)
+        return ca.if_else(inside, 0.5 * self.height_m * (1 - ca.cos(2 * math.pi * s)), 0.0), ca.SX.zeros(3)
+
+
+@dataclass
 class SineSweep(Road):
     """A sine along x whose wavelength runs linearly from ``lambda_start`` at ``x0`` to ``lambda_end`` at
     ``x1``: h = amplitude sin(phase), phase = 2 pi int_x0^x dx / lambda(x) in closed form
@@ -418,7 +440,7 @@ def road_from_spec(spec: str) -> Road:
     """'flat', 'cleat:height=0.01,width=0.02,x0=0.5[,ramp=..,direction_deg=..]', 'sine:amplitude=..,wavelength=..',
     'drum:radius=1.0[,outer=0]', 'hydropulser', 'flat_belt',
     'plank:height=0.02,length=0.3,x0=1[,edge=..]', 'pothole:depth=0.03,length=0.3,x0=1[,width=..,y0=..,edge=..]',
-    'ramp:height=0.05,length=1,x0=1', 'sine_sweep:amplitude=..,lambda_start=..,lambda_end=..,x0=..,x1=..',
+    'ramp:height=0.05,length=1,x0=1', 'bump:height=0.02,length=0.5,x0=1', 'sine_sweep:amplitude=..,lambda_start=..,lambda_end=..,x0=..,x1=..',
     'stochastic:class=C[,seed=0,n=200,n_min=0.011,n_max=2.83]' (also 'iso8608:...'),
     'grid:file=road.csv|road.npz[,method=linear|bspline]', 'crg:file=road.crg[,method=..]',
     'hydropulser_function:amplitude=..,frequency=..[,offset=..,phase_deg=..]'."""
@@ -433,7 +455,7 @@ def road_from_spec(spec: str) -> Road:
     from .grid import GridRoad
     table = {"flat": FlatRoad, "cleat": Cleat, "sine": Sine, "drum": Drum, "hydropulser": Hydropulser,
              "flat_belt": FlatBelt, "plank": Plank, "pothole": Pothole, "ramp": Ramp, "sine_sweep": SineSweep,
-             "stochastic": StochasticRoad, "iso8608": StochasticRoad, "grid": GridRoad.from_file,
+             "bump": Bump, "stochastic": StochasticRoad, "iso8608": StochasticRoad, "grid": GridRoad.from_file,
              "crg": CrgRoad.from_file, "hydropulser_function": HydropulserFunction}
     key = name.strip().lower()
     cls = table.get(key)
