@@ -1,0 +1,139 @@
+"""Lumped vehicle components for suspension studies, in the same component layer as the tire.
+
+Coordinates: global z up (ISO 8855), heave in metres from the road datum, pitch about +y (nose
+down positive, so a point at x = lever moves by -lever sin(pitch)). A suspension joins a body
+attachment point to a wheel: either a point-mass wheel (1 dof: z) or the free rim of an ftcas tire
+(4 dofs: x, y, z, spin), whose belt then carries the wheel load into the road.
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from ..modeling.component import Component, ElementBuilder
+
+
+class VehicleBody(Component):
+    """The sprung mass: heave ``z`` and, with option ``pitch=True``, pitch angle, under gravity."""
+
+    def define(self, e: ElementBuilder) -> None:
+        m = e.parameter("mass", unit="kg", positive=True)
+        g = e.parameter("gravity", 9.81, unit="m/s^2")
+        z = e.dof("z", mass=m, nominal=1e-3)
+        e.apply(z, -m * g)
+        dofs = [z]
+        if self.options.get("pitch"):
+            inertia = e.parameter("pitch_inertia", unit="kg m^2", positive=True)
+            dofs.append(e.dof("pitch", mass=inertia, nominal=1e-3, unit="rad"))
+            e.output("pitch", dofs[1].q)
+            e.output("pitch_acceleration", dofs[1].a)
+        e.expose("body", *dofs)
+        e.output("z", z.q)
+        e.output("velocity", z.v)
+        e.output("acceleration", z.a)
+
+
+class Wheel(Component):
+    """A point-mass wheel (unsprung mass) for point-contact tire models: one vertical dof ``z``."""
+
+    def define(self, e: ElementBuilder) -> None:
+        m = e.parameter("mass", unit="kg", positive=True)
+        g = e.parameter("gravity", 9.81, unit="m/s^2")
+        z = e.dof("z", mass=m, nominal=1e-3)
+        e.apply(z, -m * g)
+        e.expose("wheel", z)
+        e.output("z", z.q)
+        e.output("velocity", z.v)
+
+
+class Suspension(Component):
+    """Spring, damper and force actuator between a body attachment point and a wheel.
+
+    With travel d = z_attachment - z_wheel - design_length (extension positive) the body is pushed up by
+
+        F = preload - k d - c d' + F_act,        tau F_act' = command - F_act
+
+    and the wheel down by the same force. The actuator is a first-order lag of bandwidth 1/(2 pi tau)
+    on the command input (option ``command``, default ``actuator_command``, N). Options: ``pitch``
+    (the body port carries heave and pitch; parameter ``lever`` is the attachment's x from the centre
+    of gravity), ``wheel_dofs`` 1 (point-mass wheel) or 4 (free rim: x, y, z, spin).
+    """
+
+    def define(self, e: ElementBuilder) -> None:
+        pitch = bool(self.options.get("pitch"))
+        wheel_dofs = int(self.options.get("wheel_dofs", 1))
+        command = e.input(self.options.get("command", "actuator_command"), 0.0, unit="N")
+        k = e.parameter("stiffness", unit="N/m", min=0.0)
+        c = e.parameter("damping", unit="N s/m", min=0.0)
+        preload = e.parameter("preload", 0.0, unit="N", doc="spring force at design length (static load)")
+        length = e.parameter("design_length", 0.0, unit="m", doc="attachment height over wheel centre at preload")
+        tau = e.parameter("actuator_time_constant", 0.005, unit="s", positive=True)
+        lever = e.parameter("lever", 0.0, unit="m") if pitch else 0.0
+        body = e.port("body", 2 if pitch else 1)
+        wheel = e.port("wheel", wheel_dofs)
+        z_w, v_w = wheel.q[2 if wheel_dofs == 4 else 0], wheel.v[2 if wheel_dofs == 4 else 0]
+        if pitch:
+            theta, dtheta = body.q[1], body.v[1]
+            z_att = body.q[0] - lever * ca.sin(theta)
+            v_att = body.v[0] - lever * ca.cos(theta) * dtheta
+        else:
+            z_att, v_att = body.q[0], body.v[0]
+        actuator = e.state("actuator_force", capacity=tau, nominal=100.0, unit="N")
+        e.der(actuator, command - actuator.value)
+        travel = z_att - z_w - length
+        rate = v_att - v_w
+        spring = preload - k * travel
+        damper = -c * rate
+        force = spring + damper + actuator.value
+        body_force = ca.vertcat(force, -lever * ca.cos(body.q[1]) * force) if pitch else force
+        e.apply(body, body_force)
+        wheel_force = ca.SX.zeros(wheel_dofs)
+        wheel_force[2 if wheel_dofs == 4 else 0] = -force
+        e.apply(wheel, wheel_force)
+        e.output("travel", travel)
+        e.output("travel_rate", rate)
+        e.output("wheel_velocity", v_w)
+        e.output("force", force)
+        e.output("spring_force", spring)
+        e.output("damper_force", damper)
+        e.output("actuator_force", actuator.value)
+        e.output("actuator_rate", (command - actuator.value) / tau)
+        e.output("actuator_power", actuator.value * rate)
+
+
+class PointContactTire(Component):
+    """A point-contact tire: radial spring and damper between a point-mass wheel and the road height
+    under it (input ``road_height``, m; ``road_height_rate``, m/s). ``unilateral=True`` lets it lift
+    off; the linear form (default) is the textbook quarter-car tire."""
+
+    def define(self, e: ElementBuilder) -> None:
+        k = e.parameter("stiffness", unit="N/m", positive=True)
+        c = e.parameter("damping", 0.0, unit="N s/m", min=0.0)
+        radius = e.parameter("radius", unit="m", positive=True, doc="wheel centre height at zero load")
+        road = e.input(self.options.get("road_input", "road_height"), 0.0, unit="m")
+        road_rate = e.input(self.options.get("road_input", "road_height") + "_rate", 0.0, unit="m/s")
+        wheel = e.port("wheel")
+        deflection = road + radius - wheel.q
+        force = k * deflection + c * (road_rate - wheel.v)
+        if self.options.get("unilateral"):
+            force = ca.fmax(force, 0.0)
+        e.apply(wheel, force)
+        e.output("deflection", deflection)
+        e.output("load", force)
+
+
+class WheelGuide(Component):
+    """Stiff longitudinal and lateral guidance of a free rim along x = x0 + speed t, y = 0: the
+    suspension's links, which carry the tire's horizontal forces to the body (here: to ground)."""
+
+    def define(self, e: ElementBuilder) -> None:
+        x0 = e.parameter("x0", 0.0, unit="m")
+        speed = e.parameter("speed", 0.0, unit="m/s")
+        k = e.parameter("stiffness", 2.0e6, unit="N/m", positive=True)
+        c = e.parameter("damping", 1.0e4, unit="N s/m", min=0.0, doc="about half critical with the wheel")
+        rim = e.port("rim", 4)
+        t = e.time
+        fx = -k * (rim.q[0] - x0 - speed * t) - c * (rim.v[0] - speed)
+        fy = -k * rim.q[1] - c * rim.v[1]
+        e.apply(rim, ca.vertcat(fx, fy, 0, 0))
+        e.output("force_x", fx)
+        e.output("force_y", fy)

@@ -1,0 +1,86 @@
+"""Quarter car and half car: statics and modes against closed forms."""
+import math
+
+import numpy as np
+import pytest
+
+from ftcas.analysis.linearize import linearize, undamped_frequencies
+from ftcas.errors import ModelError
+from ftcas.tire.parameters import load
+from ftcas.vehicle.setups import HalfCarData, QuarterCarData, half_car, quarter_car
+
+from helpers import ROOT
+
+
+def test_linear_quarter_car_frequencies_are_the_two_mass_closed_form():
+    data = QuarterCarData()
+    car = quarter_car(None, data)
+    inst = car.compiled.instance()
+    inst.reset(u=car.input_rows(np.zeros(1))[0])
+    inst.static_equilibrium()
+    got = np.sort(undamped_frequencies(linearize(inst)))
+    got = got[got > 0.1]
+    ms, mu, ks, kt = data.body_mass, data.unsprung_mass, data.suspension_stiffness, data.point_tire_stiffness
+    M = np.diag([ms, mu])
+    K = np.array([[ks, -ks], [-ks, ks + kt]])
+    expected = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * math.pi)
+    assert got == pytest.approx(expected, rel=1e-9)
+    assert 1.0 < expected[0] < 1.5 and 10 < expected[1] < 14        # body bounce and wheel hop
+
+
+def test_linear_quarter_car_static_tire_load_is_the_weight():
+    data = QuarterCarData()
+    car = quarter_car(None, data)
+    inst = car.compiled.instance()
+    inst.reset(u=car.input_rows(np.zeros(1))[0])
+    inst.static_equilibrium()
+    g = dict(zip(car.flat.global_output_names, inst.outputs()[1]))
+    assert g["tire_load"] == pytest.approx((data.body_mass + data.unsprung_mass) * data.gravity, rel=1e-10)
+    assert g["suspension_travel"] == pytest.approx(0.0, abs=1e-12)      # the preload carries the body
+
+
+def test_half_car_axle_loads_follow_the_lever_rule():
+    data = HalfCarData()
+    car = half_car(None, data)
+    inst = car.compiled.instance()
+    inst.reset(u=car.input_rows(np.zeros(1))[0])
+    inst.static_equilibrium()
+    g = dict(zip(car.flat.global_output_names, inst.outputs()[1]))
+    wheelbase = data.front_lever + data.rear_lever
+    weight = data.body_mass * data.front.gravity
+    front = weight * data.rear_lever / wheelbase + data.front.unsprung_mass * data.front.gravity
+    rear = weight * data.front_lever / wheelbase + data.rear.unsprung_mass * data.rear.gravity
+    assert g["front_tire_load"] == pytest.approx(front, rel=1e-9)
+    assert g["rear_tire_load"] == pytest.approx(rear, rel=1e-9)
+    # both springs at their design length (the preloads carry the body), so the body pitches by the
+    # difference of the wheel heights: sin(pitch) = (z_rear - z_front) / wheelbase, z = r0 - F / k_t
+    z_front = data.front.point_tire_radius - front / data.front.point_tire_stiffness
+    z_rear = data.rear.point_tire_radius - rear / data.rear.point_tire_stiffness
+    assert math.sin(g["body_pitch"]) == pytest.approx((z_rear - z_front) / wheelbase, rel=1e-9)
+    assert g["front_suspension_travel"] == pytest.approx(0.0, abs=1e-12)
+    assert g["rear_suspension_travel"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_quarter_car_on_the_ftcas_tire_carries_the_corner_weight():
+    params, _ = load(ROOT / "models" / "passenger_205_55R16.tir")
+    params = params.with_values(belt_segments=60, shape_functions=0, blocks_per_segment=10, tread_strips=1)
+    data = QuarterCarData()
+    car = quarter_car(params, data)
+    inst = car.compiled.instance()
+    inst.reset(u=car.input_rows(np.zeros(1))[0])
+    inst.static_equilibrium()
+    g = dict(zip(car.flat.global_output_names, inst.outputs()[1]))
+    # the road carries body, rim and belt (the unsprung mass). Not to round-off: a block interpolates the
+    # polar displacements of its segment's nodes in its own polar basis, so a rigid shift of the belt does
+    # O(dtheta^2) less work through the blocks than through the nodes: measured +0.57 % of the load at 24
+    # segments, +0.094 % at 60 (the 1/n^2 of the interpolation error), independent of the pressure
+    assert g["tire_load"] == pytest.approx((data.body_mass + data.unsprung_mass) * data.gravity, rel=1.5e-3)
+    assert g["suspension_force"] == pytest.approx(data.body_mass * data.gravity, rel=1e-9)
+
+
+def test_bad_vehicle_data_names_the_field():
+    with pytest.raises(ModelError, match="body_mass = -1"):
+        QuarterCarData(body_mass=-1.0)
+    params, _ = load(ROOT / "models" / "passenger_205_55R16.tir")
+    with pytest.raises(ModelError, match="unsprung_mass = 2 kg: less than the tire's belt"):
+        quarter_car(params, QuarterCarData(unsprung_mass=2.0))
