@@ -224,3 +224,23 @@ def curve_plot(x, y, xlabel: str, ylabel: str, title: str, path: str | Path, mar
     ax.grid(True, linewidth=0.3)
     ax.set_title(title, fontsize=10)
     return _save(fig, path)
+
+
+def controller_plot(t, runs: dict, path: str | Path, title: str) -> Path:
+    """Body acceleration, dynamic tire load and suspension travel of several controllers over one run."""
+    fig = _figure(7.5, 7.5)
+    axes = fig.subplots(3, 1, sharex=True)
+    panels = (("body_acceleration", 1.0, "body acceleration (m/s²)"), ("tire_load", 1e-3, "tire load (kN)"),
+              ("suspension_travel", 1e3, "suspension travel (mm)"))
+    styles = {"passive": ("0.45", "-"), "optimal (replay)": ("tab:red", "-"), "mpc": ("tab:blue", "-"),
+              "skyhook": ("tab:green", "--"), "groundhook": ("tab:purple", "--"), "passive_tuned": ("tab:orange", ":")}
+    for ax, (name, scale, label) in zip(axes, panels):
+        for key, run in runs.items():
+            color, line = styles.get(key, ("k", "-"))
+            ax.plot(t, np.asarray(run.outputs[name]) * scale, line, color=color, linewidth=1.1, label=key)
+        ax.set_ylabel(label)
+        ax.grid(True, linewidth=0.3)
+    axes[0].legend(fontsize=8, ncol=3, loc="upper right")
+    axes[-1].set_xlabel("time in the window (s)")
+    axes[0].set_title(title, fontsize=10)
+    return _save(fig, path)

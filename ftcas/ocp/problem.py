@@ -203,8 +203,8 @@ def diagnose(status: str, model, outputs: dict, limits: Limits) -> str:
     if status == "Infeasible_Problem_Detected":
         worst = constraint_violation(model, outputs, limits)
         bad = ", ".join(f"{k} by {v:.3g}" for k, v in worst.items() if v > 0) or "the dynamics"
-        return (f"the constraints cannot all hold (IPOPT: {status}); at the last iterate the limits are exceeded: "
+        return (f"the constraints cannot all hold ({status}); at the last iterate the limits are exceeded: "
                 f"{bad}. Relax the travel, force or force-rate limits, or slow down")
     if status == "Maximum_Iterations_Exceeded":
-        return f"IPOPT stopped at its iteration limit ({status}): raise max_iter or shorten the horizon"
-    return f"IPOPT returned {status}"
+        return f"the solver stopped at its iteration limit ({status}): raise max_iter or shorten the horizon"
+    return f"the solver returned {status}"

@@ -27,7 +27,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..errors import ModelError
-from .problem import SCALES, Limits, OcpResult, Weights, constraint_violation, cost_names, trajectory_cost
+from .problem import (SCALES, Limits, OcpResult, Weights, constraint_violation, cost_names, diagnose,
+                      trajectory_cost)
 from .replay import node_state
 from .transcription import ImplicitStep
 
@@ -172,6 +173,9 @@ class ShootingOcp:
         for it in range(1, max_iter + 1):
             D = self.sensitivities(inst, S, rows, t)
             dU = self._gauss_newton_step(y, jy_s, jy_u, D, U, reference)
+            if dU is None:                      # the linearised limits cannot hold
+                status = "Infeasible_Problem_Detected"
+                break
             accepted = False
             for alpha in (1.0, 0.5, 0.25, 0.125, 0.0625):
                 trial = U + alpha * dU
@@ -194,15 +198,18 @@ class ShootingOcp:
                 status = "Solve_Succeeded"
                 break
         outputs = dict(zip(self.names, y))
-        return OcpResult(status=status, success=status in ("Solve_Succeeded", "Solved_To_Acceptable_Level"),
+        result = OcpResult(status=status, success=status in ("Solve_Succeeded", "Solved_To_Acceptable_Level"),
                          cost=cost, controls=self.expand(U), t=np.concatenate([[t[0] - self.h], t]),
                          outputs=outputs, iterations=len(history) - 1, solve_s=time.perf_counter() - began,
                          states=S)
+        if not result.success:
+            result.diagnosis = diagnose(status, self.model, outputs, lim)
+        return result
 
     def _gauss_newton_step(self, y, jy_s, jy_u, D, U, reference):
         """The QP: min |R + J dU|^2 subject to the linearised limits, in the commands."""
         K, N, ns = len(self.names), self.N, self.step.layout.size
-        w, lim = self.weights, self.limits
+        lim = self.limits
         # output sensitivities per node: dy_n/dU = dy/ds D_n + dy/du (own interval's command)
         G = np.zeros((N, K, self.n_free))
         for n in range(N):
@@ -228,8 +235,11 @@ class ShootingOcp:
                 A = ca.DM(G[:, i, :])
                 opti.subject_to(opti.bounded(-bound, ca.DM(y[i]) + ca.mtimes(A, dU), bound))
         opti.subject_to(opti.bounded(-lim.force, ca.DM(U) + dU, lim.force))
-        opti.solver("qpoases", {"printLevel": "none", "error_on_fail": False})
-        sol = opti.solve()
+        opti.solver("daqp", {"error_on_fail": False})
+        try:
+            sol = opti.solve()
+        except RuntimeError:            # Opti raises when the QP solver reports failure (infeasible)
+            return None
         return np.asarray(sol.value(dU)).ravel()
 
     def _residual_weights(self, reference):
