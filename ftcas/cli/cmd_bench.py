@@ -69,6 +69,17 @@ def register(subparsers) -> None:
     add_json_flag(b)
     b.set_defaults(run=run_belt)
 
+    m = sub.add_parser("mpc", help="per-solve time of the suspension MPC: generated C against CasADi's solver",
+                       description="The quarter-car MPC of 'ftcas ocp' (point-contact design model, 10 ms steps, "
+                                   "--horizon steps of preview; sqpmethod + qrqp): solve time of the generated C "
+                                   "and of the same solver in CasADi's interpreter over --solves random measured "
+                                   "states and road previews, each warm-started from the previous solution, and "
+                                   "the largest difference of their commands.")
+    m.add_argument("--horizon", type=positive_int, default=30, metavar="N", help="MPC steps (default 30)")
+    m.add_argument("--solves", type=positive_int, default=200, metavar="N", help="solves timed (default 200)")
+    add_json_flag(m)
+    m.set_defaults(run=run_mpc)
+
 
 @contextmanager
 def fresh_cache():
@@ -314,4 +325,52 @@ def run_tire(args: argparse.Namespace) -> int:
     con.print(scale)
     con.print(f"log-log slopes: segments {result['slopes']['segments']:.2f}, blocks {result['slopes']['blocks']:.2f} "
               f"(target <= 1.1)")
+    return 0
+
+
+# -- mpc --------------------------------------------------------------------------------------
+def run_mpc(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ftcas.ocp.mpc import MpcController, time_solves
+    from ftcas.road import FlatRoad
+    from ftcas.vehicle.setups import QuarterCarData, quarter_car
+
+    err = stderr_console()
+    err.print(f"[dim]bench mpc: horizon {args.horizon} x 10 ms, {args.solves} solves, building the C solver[/dim]")
+    car = quarter_car(None, QuarterCarData(), FlatRoad())
+    ctrl = MpcController(car, 0.01, args.horizon)
+    compiled = ctrl.generate()
+    inst = car.compiled.instance()
+    inst.reset(u=car.input_rows(np.zeros(1))[0])
+    inst.static_equilibrium()
+    g = dict(zip(car.flat.global_output_names, inst.outputs()[1]))
+    rng = np.random.default_rng(0)
+    params = []
+    for _ in range(args.solves):
+        meas = {"body_z": g["body_z"] + rng.normal(0, 0.01), "body_velocity": rng.normal(0, 0.1),
+                "wheel_z": inst.x[car.var("wheel", "z")] + rng.normal(0, 0.003),
+                "wheel_velocity": rng.normal(0, 0.3), "actuator_force": rng.normal(0, 300.0)}
+        phase = rng.uniform(0, 2 * np.pi)
+        nodes = np.arange(args.horizon + 1)
+        road = np.vstack([0.01 * np.sin(0.3 * nodes + phase), 0.3 * np.cos(0.3 * nodes + phase)])
+        params.append(ctrl.parameters(meas, 0.0, road))
+    generated = time_solves(ctrl, params, compiled)
+    python = time_solves(ctrl, params[: max(1, args.solves // 4)])
+    diff = max(abs(ctrl.solve(p, None, compiled)["command"] - ctrl.solve(p)["command"]) for p in params[:20])
+    out = {"horizon_steps": args.horizon, "control_period_ms": 10.0, "variables": ctrl.n_w,
+           "generated_c": generated, "casadi_interpreted": python, "max_command_difference_n": diff,
+           "opt": os.environ.get("FTCAS_OPT", "-O2"), "machine": _machine()}
+    if args.json:
+        print_json(out)
+        return 0
+    from rich.table import Table
+    table = Table(title=f"ftcas bench mpc: quarter car, {args.horizon} x 10 ms, {ctrl.n_w} unknowns",
+                  title_justify="left")
+    for col in ("solver", "solves", "mean us", "median us", "max us"):
+        table.add_column(col, justify="right")
+    for name, r in (("generated C", generated), ("CasADi", python)):
+        table.add_row(name, str(r["solves"]), f"{r['mean_us']:.0f}", f"{r['median_us']:.0f}", f"{r['max_us']:.0f}")
+    stdout_console().print(table)
+    stdout_console().print(f"largest command difference C vs CasADi: {diff:.2e} N")
     return 0

@@ -11,16 +11,14 @@ CasADi's interpreter (on a target: the generated C alone).
 """
 from __future__ import annotations
 
-import hashlib
 import os
-import subprocess
 import time
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
-from ..errors import FtcasError, ModelError
+from ..errors import ModelError
 from .problem import Limits, Weights, cost_names, stage_cost
 from .transcription import ImplicitStep
 
@@ -151,26 +149,19 @@ class MpcController:
         return self.solver.stats().get("return_status", "unknown")
 
     # -- C ------------------------------------------------------------------------------------
-    def generate(self, directory: str | Path, opt: str = "-O1") -> ca.Function:
-        """Write the solver as C, compile it with gcc (cached by content) and load it."""
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
-        source = directory / "ftcas_mpc.c"
+    def generate(self, directory: str | Path | None = None) -> ca.Function:
+        """The solver as C (CasADi's code generator): compiled through the project's cached build
+        (``FTCAS_OPT`` sets the -O level) and loaded; with ``directory``, also written there
+        (ftcas_mpc.c / .h) for a target build."""
+        from ..runtime.build import build_shared
         cg = ca.CodeGenerator("ftcas_mpc.c", {"with_header": True})
         cg.add(self.solver)
-        text = cg.dump()
-        digest = hashlib.sha256((text + opt).encode()).hexdigest()[:16]
-        library = directory / f"ftcas_mpc_{digest}.so"
-        if not library.exists():
-            source.write_text(text)
-            (directory / "ftcas_mpc.h").write_text(cg.dump_header() if hasattr(cg, "dump_header") else "")
-            cmd = ["gcc", opt, "-shared", "-fPIC", str(source), "-o", str(library) + ".tmp", "-lm"]
-            proc = subprocess.run(cmd, capture_output=True, text=True)
-            if proc.returncode:
-                raise FtcasError(f"compiling the MPC solver failed:\n{proc.stderr[-2000:]}")
-            os.replace(str(library) + ".tmp", library)
-        self.compiled = ca.external("ftcas_mpc", str(library))
-        self.library = library
+        if directory is not None:
+            Path(directory).mkdir(parents=True, exist_ok=True)
+            cg.generate(str(Path(directory)) + os.sep)
+        built = build_shared({"ftcas_mpc.c": cg.dump()}, "ftcas_mpc")
+        self.library = built.library
+        self.compiled = ca.external("ftcas_mpc", str(built.library))
         return self.compiled
 
 

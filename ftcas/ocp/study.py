@@ -6,10 +6,8 @@ model over the same window, which opens after a run-in over a flat stretch.
 """
 from __future__ import annotations
 
-import tempfile
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import minimize_scalar
@@ -171,8 +169,7 @@ class Study:
         design = quarter_car(None, data, self.road, o.speed)
         ctrl = MpcController(design, o.mpc_step, o.mpc_horizon, o.weights, o.limits,
                              reference_load=(data.body_mass + data.unsprung_mass) * data.gravity)
-        build = Path(tempfile.gettempdir()) / "ftcas-mpc"
-        compiled = ctrl.generate(build)
+        compiled = ctrl.generate()
         every = int(round(o.mpc_step / o.h))
         x_wheel0 = self.full.wheel_x0[""] + o.speed * plant.time
         t_win0 = plant.time
