@@ -137,3 +137,26 @@ def test_infeasible_limits_return_a_status_and_a_diagnosis():
     assert not result.success
     assert result.status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Maximum_Iterations_Exceeded")
     assert "travel" in result.diagnosis or "iteration" in result.diagnosis
+
+
+def test_iso_2631_weighted_comfort_optimum_beats_passive():
+    car = quarter_car(None, QuarterCarData(), comfort_filter=True)
+    inst = car.compiled.instance()
+    inst.reset(u=car.input_rows(np.zeros(1))[0])
+    inst.static_equilibrium()
+    s0, u0 = _disturbed_start(car, inst)
+    weights = Weights(comfort=1.0, road_holding=0.1, travel=0.0, effort=0.01, iso2631=True)
+    ocp = SuspensionOcp(car, H, 100, weights, Limits())
+    reference = {"tire_load": (400.0 + 40.0) * 9.81}
+    best = ocp.solve(s0, u0, 0.0, reference=reference)
+    passive = ocp.solve(s0, u0, 0.0, reference=reference, fixed_controls=np.zeros((100, 1)))
+    assert best.success, best.status
+    assert "body_acceleration_weighted" in best.outputs
+    assert best.cost < 0.8 * passive.cost
+
+
+def test_iso_2631_weighting_needs_the_filter():
+    car, _ = _linear_car()
+    from ftcas.errors import ModelError
+    with pytest.raises(ModelError, match="comfort_filter=True"):
+        SuspensionOcp(car, H, 10, Weights(iso2631=True))

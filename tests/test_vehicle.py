@@ -84,3 +84,34 @@ def test_bad_vehicle_data_names_the_field():
     params, _ = load(ROOT / "models" / "passenger_205_55R16.tir")
     with pytest.raises(ModelError, match="unsprung_mass = 2 kg: less than the tire's belt"):
         quarter_car(params, QuarterCarData(unsprung_mass=2.0))
+
+
+# ISO 2631-1:1997 Table A.2, Wk (x 1000): the weighting's published values at one-third octave centres
+WK_TABLE = {0.5: 418, 1.0: 482, 2.0: 531, 5.0: 1039, 6.3: 1054, 8.0: 1036, 16.0: 768, 20.0: 636}
+
+
+@pytest.mark.parametrize("freq", sorted(WK_TABLE))
+def test_comfort_filter_weights_a_sine_as_iso_2631_wk(freq):
+    from ftcas.modeling.elements import InputForce
+    from ftcas.modeling.system import System
+    from ftcas.runtime.native import compile_model
+    from ftcas.vehicle.components import ComfortFilter, VehicleBody
+    sys_ = System("wk_check")
+    body = sys_.add("body", VehicleBody(), mass=1.0, gravity=0.0)
+    drive = sys_.add("drive", InputForce())
+    sys_.connect(drive.port("a"), body.port("body"))
+    wk = sys_.add("wk", ComfortFilter())
+    sys_.connect(wk.port("body"), body.port("body"))
+    sys_.output("weighted", wk, "weighted_acceleration")
+    model = sys_.flatten()
+    inst = compile_model(model).instance()
+    inst.reset()
+    h = 1.0 / (freq * 200)
+    periods = max(12, int(np.ceil(6.0 * freq)))         # let the 0.4 Hz high pass settle
+    n = 200 * periods
+    t = h * np.arange(1, n + 1)
+    u = np.zeros((n, model.nu))
+    u[:, model.input_names.index("force")] = np.sin(2 * math.pi * freq * t)   # 1 m/s^2 on 1 kg
+    res = inst.simulate(n, h, u=u, record_x=False, record_outputs="global")
+    tail = res.output("weighted")[-400:]                # the last two periods
+    assert 0.5 * np.ptp(tail) == pytest.approx(WK_TABLE[freq] / 1000.0, rel=0.01)

@@ -38,6 +38,8 @@ def register(subparsers) -> None:
     p.add_argument("--road-holding", type=float, default=0.5, help="weight of dynamic tire load (per 1 kN RMS)")
     p.add_argument("--travel-weight", type=float, default=0.0, help="weight of suspension travel (per 1 cm RMS)")
     p.add_argument("--effort", type=float, default=0.01, help="weight of actuator force (per 1 kN RMS)")
+    p.add_argument("--iso2631", action="store_true",
+                   help="comfort on the body acceleration weighted by ISO 2631-1 Wk (seated, vertical)")
     p.add_argument("--max-travel", type=positive_float, default=0.08, metavar="M", help="travel limit (m)")
     p.add_argument("--max-force", type=positive_float, default=2500.0, metavar="N", help="actuator force limit")
     p.add_argument("--max-rate", type=positive_float, default=2.0e5, metavar="N/S", help="actuator force-rate limit")
@@ -55,7 +57,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"{args.tire}: no such tire property file", hint=f"e.g. --tire {DEFAULT_TIRE}")
     opts = StudyOptions(tire=str(args.tire), road=args.road, speed=args.speed / 3.6, horizon=args.horizon,
                         run_in=args.run_in, segments=args.segments,
-                        weights=Weights(args.comfort, args.road_holding, args.travel_weight, args.effort),
+                        weights=Weights(args.comfort, args.road_holding, args.travel_weight, args.effort,
+                                        args.iso2631),
                         limits=Limits(args.max_travel, args.max_force, args.max_rate), mpc=not args.no_mpc)
     err = stderr_console()
     with err.status("setting up the quarter car...") as status:

@@ -38,7 +38,7 @@ class MpcController:
         self.weights, self.limits = weights or Weights(), limits or Limits()
         self.step = ImplicitStep(model.flat, h)
         f = model.flat
-        self.names = cost_names(model)
+        self.names = cost_names(model, self.weights)
         self.outputs = self.step.outputs(self.names)
         d = model.flat.system.arrays
         data_load = None
@@ -113,16 +113,19 @@ class MpcController:
     def _state_scale(self) -> np.ndarray:
         """Typical magnitudes of x, v, acc: cm, dm/s and m/s^2 for the dofs, kN and kN/ms for the actuator."""
         f = self.model.flat
-        x = np.where(np.array(f.var_kinds[:f.nx]) == "state", 1000.0, 0.01)
+        kinds, names = np.array(f.var_kinds[:f.nx]), f.var_names[:f.nx]
+        x = np.where(kinds == "state", 10.0 * np.asarray(f.nominal[:f.nx]), 0.01)    # dofs; filter states
+        x[[i for i, n in enumerate(names) if n.endswith("actuator_force")]] = 1000.0
         v = np.full(f.nq, 0.1)
-        acc = np.concatenate([np.full(f.nq, 1.0), np.full(f.nz, 1e5)])
+        acc = np.concatenate([np.full(f.nq, 1.0), x[f.nq:f.nq + f.nz] * 100.0])
         return np.concatenate([x, v, acc])
 
     def _row_scale(self) -> np.ndarray:
         """Typical magnitudes of the step rows: accelerations, force-rate, forces (see ImplicitStep)."""
         f = self.model.flat
-        return np.concatenate([np.full(f.nq, 1.0), np.full(f.nq, 1.0), np.full(f.nz, 1e5),
-                               np.full(f.nq, 1000.0), np.full(f.nz, 1000.0), np.ones(f.nw)])
+        rates = self._state_scale()[f.nx + f.nq + f.nq:]          # z' scales
+        return np.concatenate([np.full(f.nq, 1.0), np.full(f.nq, 1.0), rates,
+                               np.full(f.nq, 1000.0), np.where(rates >= 1e5, 1000.0, rates), np.ones(f.nw)])
 
     def parameters(self, measured: dict, u_prev: float, road: np.ndarray) -> np.ndarray:
         """Parameter vector from measured signals (:data:`STATE_SIGNALS`), the last command and the

@@ -37,9 +37,12 @@ class Weights:
     road_holding: float = 0.5
     travel: float = 0.0
     effort: float = 0.01
+    iso2631: bool = False        # comfort on the Wk-weighted body acceleration (the model needs the filter)
 
     def __post_init__(self):
         for key, value in asdict(self).items():
+            if key == "iso2631":
+                continue
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ModelError(f"cost weight {key} = {value!r}: must be a finite number >= 0")
 
@@ -70,8 +73,18 @@ class OcpResult:
     states: np.ndarray = field(default=None, repr=False)
 
 
-def cost_names(model) -> list[str]:
-    names = ["body_acceleration"] + (["body_pitch_acceleration"] if model.kind == "half_car" else [])
+def comfort_output(model, weights: "Weights | None" = None) -> str:
+    """The body acceleration the comfort term uses: Wk-weighted (ISO 2631-1) where asked for."""
+    if weights is not None and weights.iso2631:
+        if "body_acceleration_weighted" not in model.flat.global_output_names:
+            raise ModelError(f"{model.flat.name}: ISO 2631 comfort weighting needs the set-up built with "
+                             "comfort_filter=True")
+        return "body_acceleration_weighted"
+    return "body_acceleration"
+
+
+def cost_names(model, weights: "Weights | None" = None) -> list[str]:
+    names = [comfort_output(model, weights)] + (["body_pitch_acceleration"] if model.kind == "half_car" else [])
     for c in model.corners:
         names += [f"{c}tire_load", f"{c}suspension_travel", f"{c}actuator_force", f"{c}actuator_rate"]
     return names
@@ -79,7 +92,8 @@ def cost_names(model) -> list[str]:
 
 def stage_cost(model, y: dict, weights: Weights, reference: dict):
     """Integrand at one node from its outputs ``y`` (numbers or symbols)."""
-    cost = weights.comfort * (y["body_acceleration"] / SCALES["comfort"]) ** 2
+    comfort = "body_acceleration_weighted" if weights.iso2631 else "body_acceleration"
+    cost = weights.comfort * (y[comfort] / SCALES["comfort"]) ** 2
     if model.kind == "half_car":
         cost = cost + weights.comfort * (y["body_pitch_acceleration"] / SCALES["comfort"]) ** 2
     for c in model.corners:
@@ -92,7 +106,7 @@ def stage_cost(model, y: dict, weights: Weights, reference: dict):
 
 def trajectory_cost(model, outputs: dict, h: float, weights: Weights, reference: dict) -> float:
     """The cost of a simulated run: ``outputs`` name -> values at nodes 1..N."""
-    n = len(outputs["body_acceleration"])
+    n = len(outputs["tire_load" if "tire_load" in outputs else f"{model.corners[0]}tire_load"])
     y = {k: np.asarray(v, float) for k, v in outputs.items()}
     return float(np.sum(stage_cost(model, y, weights, reference)) * h / (n * h))
 
@@ -119,7 +133,7 @@ class SuspensionOcp:
         self.model, self.h, self.N = model, float(h), int(steps)
         self.weights, self.limits = weights or Weights(), limits or Limits()
         self.step = ImplicitStep(model.flat, h)
-        self.names = cost_names(model)
+        self.names = cost_names(model, self.weights)
         self.output_fn = self.step.outputs(self.names)
         f = model.flat
         self.control_index = [f.input_names.index(n) for n in model.control_inputs]

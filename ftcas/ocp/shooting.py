@@ -48,7 +48,7 @@ class ShootingOcp:
             raise ModelError(f"{f.name}: the shooting OCP linearises Newmark steps; scheme {sc.name} is not one")
         self.model, self.h, self.N, self.every = model, float(h), int(steps), int(control_every)
         self.weights, self.limits = weights or Weights(), limits or Limits()
-        self.names = cost_names(model)
+        self.names = cost_names(model, self.weights)
         self.step = ImplicitStep(f, h)
         self.nc = len(model.control_inputs)
         self.n_free = self.nc * (self.N // self.every)
@@ -247,7 +247,7 @@ class ShootingOcp:
         w = self.weights
         weight, offset = np.zeros(len(self.names)), np.zeros(len(self.names))
         for i, name in enumerate(self.names):
-            if name.endswith("body_acceleration") or name.endswith("pitch_acceleration"):
+            if name.startswith("body_acceleration") or name.endswith("pitch_acceleration"):
                 weight[i] = np.sqrt(w.comfort) / SCALES["comfort"]
             elif name.endswith("tire_load"):
                 weight[i], offset[i] = np.sqrt(w.road_holding) / SCALES["road_holding"], reference[name]

@@ -61,8 +61,9 @@ class Study:
         self.params = params.with_values(belt_segments=opts.segments, shape_functions=0,
                                          blocks_per_segment=opts.blocks, tread_strips=1)
         self.road = opts.road_model()
-        self.full = quarter_car(self.params, opts.data, self.road, opts.speed)
-        self.smooth = quarter_car(self.params, opts.data, self.road, opts.speed, smooth=True)
+        wk = opts.weights.iso2631
+        self.full = quarter_car(self.params, opts.data, self.road, opts.speed, comfort_filter=wk)
+        self.smooth = quarter_car(self.params, opts.data, self.road, opts.speed, smooth=True, comfort_filter=wk)
         self.N = opts.steps()
 
     def _start(self, model):
@@ -166,7 +167,7 @@ class Study:
         k_secant = y0["tire_load"] / deflection
         data = QuarterCarData(**{**o.data.__dict__, "point_tire_stiffness": k_secant,
                                  "point_tire_radius": y0["rim_z"] + y0["tire_load"] / k_secant})
-        design = quarter_car(None, data, self.road, o.speed)
+        design = quarter_car(None, data, self.road, o.speed, comfort_filter=o.weights.iso2631)
         ctrl = MpcController(design, o.mpc_step, o.mpc_horizon, o.weights, o.limits,
                              reference_load=(data.body_mass + data.unsprung_mass) * data.gravity)
         compiled = ctrl.generate()

@@ -137,3 +137,40 @@ class WheelGuide(Component):
         e.apply(rim, ca.vertcat(fx, fy, 0, 0))
         e.output("force_x", fx)
         e.output("force_y", fy)
+
+
+# ISO 2631-1:1997 Annex A, weighting Wk (vertical whole-body vibration, seated): band limiting
+# high pass f1 and low pass f2 (Q = 1/sqrt 2), acceleration-velocity transition f3, f4, Q4 and
+# upward step f5, Q5, f6, Q6
+WK = {"f1": 0.4, "f2": 100.0, "f3": 12.5, "f4": 12.5, "Q4": 0.63, "f5": 2.37, "Q5": 0.91, "f6": 3.35, "Q6": 0.91}
+
+
+def wk_sections(p: dict = WK) -> list[tuple[tuple[float, float, float], tuple[float, float]]]:
+    """The Wk filter as four second-order sections ((b2, b1, b0), (a1, a0)) of
+    (b2 s^2 + b1 s + b0) / (s^2 + a1 s + a0), in the order high pass, low pass, transition, step."""
+    import math
+    w = {k: 2 * math.pi * p[k] for k in ("f1", "f2", "f3", "f4", "f5", "f6")}
+    q = 1 / math.sqrt(2)
+    return [((1.0, 0.0, 0.0), (w["f1"] / q, w["f1"] ** 2)),
+            ((0.0, 0.0, w["f2"] ** 2), (w["f2"] / q, w["f2"] ** 2)),
+            # (1 + s/w3) / (1 + s/(Q4 w4) + s^2/w4^2) = w4^2 (s/w3 + 1) / (s^2 + w4/Q4 s + w4^2)
+            ((0.0, w["f4"] ** 2 / w["f3"], w["f4"] ** 2), (w["f4"] / p["Q4"], w["f4"] ** 2)),
+            # (s^2 + w5/Q5 s + w5^2) / (s^2 + w6/Q6 s + w6^2): 1 at high frequency, (f5/f6)^2 at 0
+            ((1.0, w["f5"] / p["Q5"], w["f5"] ** 2), (w["f6"] / p["Q6"], w["f6"] ** 2))]
+
+
+class ComfortFilter(Component):
+    """The body acceleration weighted by ISO 2631-1 Wk (output ``weighted_acceleration``): four
+    second-order sections in controllable canonical form, eight first-order states driven by the
+    body's heave acceleration (port ``body``; with option ``pitch`` the port carries heave and pitch)."""
+
+    def define(self, e: ElementBuilder) -> None:
+        body = e.port("body", 2 if self.options.get("pitch") else 1)
+        signal = body.a[0]
+        for k, ((b2, b1, b0), (a1, a0)) in enumerate(wk_sections()):
+            x1 = e.state(f"s{k}_1", nominal=1e-3)
+            x2 = e.state(f"s{k}_2", nominal=1e-2)
+            e.der(x1, x2.value)
+            e.der(x2, -a0 * x1.value - a1 * x2.value + signal)
+            signal = (b0 - b2 * a0) * x1.value + (b1 - b2 * a1) * x2.value + b2 * signal
+        e.output("weighted_acceleration", signal)

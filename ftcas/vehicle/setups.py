@@ -23,7 +23,7 @@ from ..modeling.system import System
 from ..road import FlatRoad, Road
 from ..tire.assembly import build_structure
 from ..tire.parameters import StructureParameters
-from .components import PointContactTire, Suspension, VehicleBody, Wheel, WheelGuide
+from .components import ComfortFilter, PointContactTire, Suspension, VehicleBody, Wheel, WheelGuide
 
 
 @dataclass(frozen=True)
@@ -220,9 +220,11 @@ def _corner(sys: System, prefix: str, data: QuarterCarData, tire: StructureParam
 
 def quarter_car(tire: StructureParameters | None = None, data: QuarterCarData | None = None,
                 road: Road | None = None, speed: float = 40 / 3.6, smooth: bool = False, x0: float = 0.0,
-                name: str = "quarter_car") -> VehicleModel:
+                name: str = "quarter_car", comfort_filter: bool = False) -> VehicleModel:
     """A quarter car on an ftcas tire (``tire``: its parameters) or, with ``tire=None``, on a
-    point-contact tire; ``smooth`` builds the tire's smooth variant for optimisation."""
+    point-contact tire; ``smooth`` builds the tire's smooth variant for optimisation;
+    ``comfort_filter`` adds the ISO 2631-1 Wk weighting of the body acceleration (global output
+    ``body_acceleration_weighted``)."""
     data = data or QuarterCarData()
     road = road or FlatRoad()
     sys = System(name)
@@ -231,6 +233,10 @@ def quarter_car(tire: StructureParameters | None = None, data: QuarterCarData | 
     body.set_start("z", wheel_z + data.design_length)
     for out in ("acceleration", "velocity", "z"):
         sys.output(f"body_{out}", body, out)
+    if comfort_filter:
+        wk = sys.add("comfort_filter", ComfortFilter())
+        sys.connect(wk.port("body"), body.port("body"))
+        sys.output("body_acceleration_weighted", wk, "weighted_acceleration")
     return VehicleModel(sys, "quarter_car", speed, road, tire, [""], {"": x0}, [command])
 
 
