@@ -115,3 +115,20 @@ def test_comfort_filter_weights_a_sine_as_iso_2631_wk(freq):
     res = inst.simulate(n, h, u=u, record_x=False, record_outputs="global")
     tail = res.output("weighted")[-400:]                # the last two periods
     assert 0.5 * np.ptp(tail) == pytest.approx(WK_TABLE[freq] / 1000.0, rel=0.01)
+
+
+def test_half_car_on_two_ftcas_tires_shares_the_weight_by_the_lever_rule():
+    params, _ = load(ROOT / "models" / "passenger_205_55R16.tir")
+    params = params.with_values(belt_segments=60, shape_functions=0, blocks_per_segment=10, tread_strips=1)
+    data = HalfCarData()
+    car = half_car(params, data)
+    inst = car.compiled.instance()
+    inst.reset(u=car.input_rows(np.zeros(1))[0])
+    inst.static_equilibrium()
+    g = dict(zip(car.flat.global_output_names, inst.outputs()[1]))
+    front_body, rear_body = data.axle_loads()
+    for corner, body_load, wheel in (("front_", front_body, data.front), ("rear_", rear_body, data.rear)):
+        # each tire carries its share of the body and its own corner (the 0.094 % of the blocks'
+        # interpolation at 60 segments, see the quarter-car test)
+        assert g[f"{corner}tire_load"] == pytest.approx(body_load + wheel.unsprung_mass * wheel.gravity, rel=1.5e-3)
+        assert g[f"{corner}suspension_travel"] == pytest.approx(0.0, abs=1e-9)
