@@ -39,15 +39,7 @@ def test_optimal_control_beats_passive_and_its_replay_in_the_full_model_agrees(b
 def test_tire_step_sensitivities_match_finite_differences(bump_study):
     study = bump_study[0]
     o = study.opts
-    inst = study._start(study.smooth)
-    _, x, v, acc, modes, u = inst._state()
-    t0 = inst.time
-
-    def fresh():
-        i = study.smooth.compiled.instance()
-        i.reset(t=t0, x=x, v=v, modes=modes, u=u)
-        i.initialize()
-        return i, t0
+    fresh = study.smooth_start()
     ocp = ShootingOcp(study.smooth, o.h, 40, 10, o.weights, o.limits)
     U = np.array([300.0, -200.0, 500.0, 100.0])
     S, rows, t = ocp.simulate(fresh, U)

@@ -7,17 +7,23 @@ import pytest
 from ftcas.analysis.linearize import linearize, undamped_frequencies
 from ftcas.errors import ModelError
 from ftcas.tire.parameters import load
-from ftcas.vehicle.setups import HalfCarData, QuarterCarData, half_car, quarter_car
+from ftcas.vehicle.setups import HalfCarData, QuarterCarData, half_car, quarter_car, study_tire
 
 from helpers import ROOT
+
+
+def _static(car):
+    """A compiled instance of ``car`` in static equilibrium and its global outputs."""
+    inst = car.compiled.instance()
+    inst.reset(u=car.input_rows(np.zeros(1))[0])
+    inst.static_equilibrium()
+    return inst, dict(zip(car.flat.global_output_names, inst.outputs()[1]))
 
 
 def test_linear_quarter_car_frequencies_are_the_two_mass_closed_form():
     data = QuarterCarData()
     car = quarter_car(None, data)
-    inst = car.compiled.instance()
-    inst.reset(u=car.input_rows(np.zeros(1))[0])
-    inst.static_equilibrium()
+    inst, _ = _static(car)
     got = np.sort(undamped_frequencies(linearize(inst)))
     got = got[got > 0.1]
     ms, mu, ks, kt = data.body_mass, data.unsprung_mass, data.suspension_stiffness, data.point_tire_stiffness
@@ -31,10 +37,7 @@ def test_linear_quarter_car_frequencies_are_the_two_mass_closed_form():
 def test_linear_quarter_car_static_tire_load_is_the_weight():
     data = QuarterCarData()
     car = quarter_car(None, data)
-    inst = car.compiled.instance()
-    inst.reset(u=car.input_rows(np.zeros(1))[0])
-    inst.static_equilibrium()
-    g = dict(zip(car.flat.global_output_names, inst.outputs()[1]))
+    inst, g = _static(car)
     assert g["tire_load"] == pytest.approx((data.body_mass + data.unsprung_mass) * data.gravity, rel=1e-10)
     assert g["suspension_travel"] == pytest.approx(0.0, abs=1e-12)      # the preload carries the body
 
@@ -42,10 +45,7 @@ def test_linear_quarter_car_static_tire_load_is_the_weight():
 def test_half_car_axle_loads_follow_the_lever_rule():
     data = HalfCarData()
     car = half_car(None, data)
-    inst = car.compiled.instance()
-    inst.reset(u=car.input_rows(np.zeros(1))[0])
-    inst.static_equilibrium()
-    g = dict(zip(car.flat.global_output_names, inst.outputs()[1]))
+    inst, g = _static(car)
     wheelbase = data.front_lever + data.rear_lever
     weight = data.body_mass * data.front.gravity
     front = weight * data.rear_lever / wheelbase + data.front.unsprung_mass * data.front.gravity
@@ -62,18 +62,15 @@ def test_half_car_axle_loads_follow_the_lever_rule():
 
 
 def test_quarter_car_on_the_ftcas_tire_carries_the_corner_weight():
-    params, _ = load(ROOT / "models" / "passenger_205_55R16.tir")
-    params = params.with_values(belt_segments=60, shape_functions=0, blocks_per_segment=10, tread_strips=1)
+    params = study_tire(ROOT / "models" / "passenger_205_55R16.tir", segments=60)
     data = QuarterCarData()
     car = quarter_car(params, data)
-    inst = car.compiled.instance()
-    inst.reset(u=car.input_rows(np.zeros(1))[0])
-    inst.static_equilibrium()
-    g = dict(zip(car.flat.global_output_names, inst.outputs()[1]))
+    inst, g = _static(car)
     # the road carries body, rim and belt (the unsprung mass). Not to round-off: a block interpolates the
-    # polar displacements of its segment's nodes in its own polar basis, so a rigid shift of the belt does
-    # O(dtheta^2) less work through the blocks than through the nodes: measured +0.57 % of the load at 24
-    # segments, +0.094 % at 60 (the 1/n^2 of the interpolation error), independent of the pressure
+    # polar displacements of its segment's nodes in its own polar basis, so a rigid vertical shift of the
+    # belt moves a bottom block by (1 - xi (1 - xi) dtheta^2 / 2) of it, dtheta^2/12 less on average: the
+    # blocks must push that much harder. Measured +0.57 % of the load at 24 segments (dtheta^2/12 =
+    # 0.57 %), +0.094 % at 60 (0.091 %), independent of the pressure
     assert g["tire_load"] == pytest.approx((data.body_mass + data.unsprung_mass) * data.gravity, rel=1.5e-3)
     assert g["suspension_force"] == pytest.approx(data.body_mass * data.gravity, rel=1e-9)
 
@@ -118,14 +115,10 @@ def test_comfort_filter_weights_a_sine_as_iso_2631_wk(freq):
 
 
 def test_half_car_on_two_ftcas_tires_shares_the_weight_by_the_lever_rule():
-    params, _ = load(ROOT / "models" / "passenger_205_55R16.tir")
-    params = params.with_values(belt_segments=60, shape_functions=0, blocks_per_segment=10, tread_strips=1)
+    params = study_tire(ROOT / "models" / "passenger_205_55R16.tir", segments=60)
     data = HalfCarData()
     car = half_car(params, data)
-    inst = car.compiled.instance()
-    inst.reset(u=car.input_rows(np.zeros(1))[0])
-    inst.static_equilibrium()
-    g = dict(zip(car.flat.global_output_names, inst.outputs()[1]))
+    inst, g = _static(car)
     front_body, rear_body = data.axle_loads()
     for corner, body_load, wheel in (("front_", front_body, data.front), ("rear_", rear_body, data.rear)):
         # each tire carries its share of the body and its own corner (the 0.094 % of the blocks'

@@ -14,8 +14,7 @@ from scipy.optimize import minimize_scalar
 
 from ..errors import ModelError
 from ..road import Bump, road_from_spec
-from ..tire.parameters import load
-from ..vehicle.setups import QuarterCarData, quarter_car, road_heights
+from ..vehicle.setups import QuarterCarData, quarter_car, road_heights, study_tire
 from .mpc import MpcController, time_solves
 from .problem import Limits, Weights, constraint_violation, trajectory_cost
 from .replay import run_controls
@@ -57,9 +56,7 @@ class Study:
         if not 0 < opts.h <= 2e-3:
             raise ModelError(f"step h = {opts.h}: the tire needs 0 < h <= 2 ms")
         self.opts, self.progress = opts, progress or (lambda *a: None)
-        params, _ = load(opts.tire)
-        self.params = params.with_values(belt_segments=opts.segments, shape_functions=0,
-                                         blocks_per_segment=opts.blocks, tread_strips=1)
+        self.params = study_tire(opts.tire, opts.segments, opts.blocks)
         self.road = opts.road_model()
         wk = opts.weights.iso2631
         self.full = quarter_car(self.params, opts.data, self.road, opts.speed, comfort_filter=wk)
@@ -69,6 +66,19 @@ class Study:
     def _start(self, model):
         inst = model.start(self.opts.h, self.opts.run_in)
         return inst
+
+    def smooth_start(self):
+        """``fresh() -> (instance, t0)``: new instances of the smooth model in its run-in state (one run-in)."""
+        start = self._start(self.smooth)
+        _, x, v, _, modes, u = start._state()
+        t_start = start.time
+
+        def fresh():
+            inst = self.smooth.compiled.instance()
+            inst.reset(t=t_start, x=x, v=v, modes=modes, u=u)
+            inst.initialize()
+            return inst, t_start
+        return fresh
 
     def cost(self, outputs) -> float:
         return trajectory_cost(self.full, outputs, self.opts.h, self.opts.weights, self.reference)
@@ -90,15 +100,7 @@ class Study:
         """The OCP on the smooth model, its replay and the passive run in the full model."""
         o, out, series = self.opts, {}, {}
         self.progress("run-in of the smooth model")
-        start_inst = self._start(self.smooth)
-        _, x, v, acc, modes, u = start_inst._state()
-        t_start = start_inst.time
-
-        def fresh():
-            inst = self.smooth.compiled.instance()
-            inst.reset(t=t_start, x=x, v=v, modes=modes, u=u)
-            inst.initialize()
-            return inst, t_start
+        fresh = self.smooth_start()
         ocp = ShootingOcp(self.smooth, o.h, self.N, o.control_every, o.weights, o.limits)
         self.progress("optimal control (Gauss-Newton over the tire's implicit step)")
         result = ocp.solve(fresh, progress=lambda it, c, a: self.progress(f"  iteration {it}: cost {c:.4f}"))

@@ -13,7 +13,7 @@ rear with prefixes ``front_`` / ``rear_`` on a half car, plus ``pitch_accelerati
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 from functools import cached_property
 
 import numpy as np
@@ -163,6 +163,15 @@ class VehicleModel:
         return inst
 
 
+def study_tire(path, segments: int = 24, blocks: int = 10) -> StructureParameters:
+    """A tire's parameters at study numerics: in-plane shapes only (no lateral bending functions), one
+    strip of ``blocks`` per segment: the straight-running vehicle studies need the vertical and
+    longitudinal dynamics, at a size an optimiser can linearise every step of."""
+    from ..tire.parameters import load
+    params, _ = load(path)
+    return params.with_values(belt_segments=segments, shape_functions=0, blocks_per_segment=blocks, tread_strips=1)
+
+
 def road_heights(road: Road, x: np.ndarray) -> np.ndarray:
     import casadi as ca
     X = ca.SX.sym("x")
@@ -264,4 +273,4 @@ def half_car(tire: StructureParameters | None = None, data: HalfCarData | None =
     return VehicleModel(sys, "half_car", speed, road, tire, ["front_", "rear_"], x0, commands)
 
 
-__all__ = ["QuarterCarData", "HalfCarData", "VehicleModel", "quarter_car", "half_car", "road_heights", "replace"]
+__all__ = ["QuarterCarData", "HalfCarData", "VehicleModel", "quarter_car", "half_car", "road_heights", "study_tire"]

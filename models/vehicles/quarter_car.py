@@ -9,17 +9,12 @@ the wheel is the tire's free rim (40 kg unsprung with the belt), guided along x 
 from pathlib import Path
 
 from ftcas.road import road_from_spec
-from ftcas.tire.parameters import load
-from ftcas.vehicle.setups import QuarterCarData, quarter_car
+from ftcas.vehicle.setups import QuarterCarData, quarter_car, study_tire
 
 TIRE = Path(__file__).resolve().parents[1] / "passenger_205_55R16.tir"
 
 
 def build_system(point_contact: bool = False, smooth: bool = False, speed_kmh: float = 40.0,
                  road: str = "bump:height=0.02,length=1.0,x0=2.72", segments: int = 24, blocks: int = 10):
-    tire = None
-    if not point_contact:
-        params, _ = load(TIRE)
-        tire = params.with_values(belt_segments=segments, shape_functions=0, blocks_per_segment=blocks,
-                                  tread_strips=1)
+    tire = None if point_contact else study_tire(TIRE, segments, blocks)
     return quarter_car(tire, QuarterCarData(), road_from_spec(road), speed_kmh / 3.6, smooth=smooth).system
