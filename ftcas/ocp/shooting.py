@@ -112,7 +112,7 @@ class ShootingOcp:
         for n in range(self.N):
             s1, u1 = S[n + 1], rows[n]
             x1, v1, acc1 = s1[:nx], s1[nx:nx + nq], s1[nx + nq:]
-            _, jx = inst.evaluate(x1, v1, acc1[:nq], u1, None, t[n], c=(1, 0, 0, 1, 1), h=h)
+            r1, jx = inst.evaluate(x1, v1, acc1[:nq], u1, None, t[n], c=(1, 0, 0, 1, 1), h=h)
             _, jv = inst.evaluate(x1, v1, acc1[:nq], u1, None, t[n], c=(0, 1, 0, 0, 0), h=h)
             _, ja = inst.evaluate(x1, v1, acc1[:nq], u1, None, t[n], c=(0, 0, 1, 0, 0), h=h)
             Jx, Jv, Ja = csr(jx), csr(jv)[:, :nq], csr(ja)[:, :nq]
@@ -132,11 +132,10 @@ class ShootingOcp:
             # the commands enter the residual linearly (actuator lag): d r / d u by one difference
             k = n // self.every
             for j, i in enumerate(self.control_index):
-                r0, _ = inst.evaluate(x1, v1, acc1[:nq], u1, None, t[n], jacobian=False, h=h)
                 bumped = u1.copy()
                 bumped[i] += 1.0
-                r1, _ = inst.evaluate(x1, v1, acc1[:nq], bumped, None, t[n], jacobian=False, h=h)
-                rhs[:, k * self.nc + j] += (r1 - r0)
+                r_bumped, _ = inst.evaluate(x1, v1, acc1[:nq], bumped, None, t[n], jacobian=False, h=h)
+                rhs[:, k * self.nc + j] += (r_bumped - r1)
             dx1 = spla.splu(K.tocsc()).solve(-rhs)
             dq1, dz1 = dx1[:nq], dx1[nq:nq + nz]
             D[n + 1, :nx] = dx1
