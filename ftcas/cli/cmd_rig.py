@@ -12,6 +12,8 @@ test rigs of a tire with tread.
 * ``rolling-resistance``: coefficient of the undriven wheel at speeds
   (:func:`ftcas.rigs.rolling.rolling_resistance`);
 * ``parking``: bore torque of the standing wheel steered about the vertical (:func:`ftcas.rigs.rolling.parking`);
+* ``uniformity``: fixed axle height at low speed, as a uniformity machine: radial, lateral and tangential
+  force variation and harmonics (:func:`ftcas.rigs.uniformity.uniformity`);
 * ``run``: a rim motion from a CSV file (position, yaw, camber, spin rate), every global output to a CSV file.
 
 Forces and moments are in the ISO/TYDEX W frame (contact point, x along the wheel heading, z up,
@@ -30,7 +32,7 @@ from .common import UserError, _short, add_json_flag, figure_path, positive_int,
     stdout_console
 
 HELP = ("virtual test rigs of a tire with tread: static load-deflection, footprint, slip (flat track), stiffness, "
-        "cleat, rolling resistance, parking, prescribed rim motion")
+        "cleat, rolling resistance, parking, uniformity, prescribed rim motion")
 ALPHA_MAX, KAPPA_MAX, CAMBER_MAX = 30.0, 1.0, 60.0
 PARKING_MAX = 45.0              # deg: largest parking steer angle
 CLEAT_X0 = 1.0                  # m: cleat centre on the road of the cleat rig
@@ -219,6 +221,24 @@ def register(subparsers) -> None:
                     help=f"steering angle in deg, in (0, {PARKING_MAX:g}] (default 15)")
     pk.set_defaults(run=run_parking)
 
+    un = sub.add_parser("uniformity", parents=[common], help="force variation and harmonics at fixed axle height",
+                        description="As a tire uniformity machine: press the tire onto a flat road to the load "
+                                    "(this sets the axle height, then held), roll it at low speed and report the "
+                                    "radial, lateral and tangential force variation on the axle over whole "
+                                    "revolutions (free rolling, the spin from two short runs first): "
+                                    "peak-to-peak (of harmonics 1-10) and the amplitude of each "
+                                    "harmonic order 1-10; --plot draws force versus the tire's angle in contact "
+                                    "and the harmonics. Imperfections come from the file's [FTCAS_IMPERFECTIONS].",
+                        epilog="example: ftcas rig uniformity models/passenger_205_55R16.tir --load 4000 "
+                               "--speed 2 --revolutions 2 --plot uniformity.png")
+    un.add_argument("--load", type=load_value, default=4000.0, metavar="F", help="vertical load in N (default 4000)")
+    un.add_argument("--speed", type=positive_float, default=2.0, metavar="V",
+                    help="speed in m/s (default 2, about 60 rpm)")
+    un.add_argument("--revolutions", type=positive_int, default=1, metavar="N",
+                    help="measured revolutions (default 1; after the speed ramp and a quarter turn)")
+    un.add_argument("--step", type=positive_float, default=1e-3, metavar="H", help="time step in s (default 1e-3)")
+    un.set_defaults(run=run_uniformity)
+
     m = sub.add_parser("run", parents=[common], help="prescribed rim motion from a CSV file, outputs to a CSV file",
                        description="Drive the rim along a motion read from a CSV file (header line and columns "
                                    "t,x,y,z,yaw_deg,camber_deg,spin_rate: s, m, m, m, deg, deg, rad/s; increasing "
@@ -235,6 +255,9 @@ def register(subparsers) -> None:
                         "cleat:height=..,width=..,x0=.., sine:amplitude=..,wavelength=.., drum:radius=.., ...")
     m.add_argument("--out", required=True, metavar="CSV", help="output CSV file (t and every global output)")
     m.set_defaults(run=run_motion)
+
+    from .rig_misuse import register_misuse
+    register_misuse(sub, common)
 
 
 def load_tread_tire(args):
@@ -649,6 +672,71 @@ def parking_plot(tire, args, res, path):
     return curve_plot(res.angle_deg, res.mz_nm, "steering angle (deg)", "bore torque Mz (N m)",
                       f"{tire.name}: parking, Fz = {args.load:g} N, max |Mz| {res.max_torque_nm:.0f} N m", path,
                       markers=False, from_zero=(True, False), zero_line=True)
+
+
+# -- uniformity -------------------------------------------------------------------------------
+def run_uniformity(args: argparse.Namespace) -> int:
+    from ..rigs.uniformity import uniformity
+
+    tire = load_tread_tire(args)
+    err = stderr_console()
+    _header(err, tire, "uniformity")
+    with err.status(f"rolling {args.revolutions} revolution(s) at {args.speed:g} m/s, fixed axle height..."):
+        res = _rig(uniformity, tire, args.load, args.speed, args.revolutions, h=args.step)
+    if args.plot:
+        err.print(f"wrote {uniformity_plot(tire, res, args.plot)}")
+    if args.json:
+        print_json({"model": str(args.model), "load_n": res.load_n, "speed_mps": res.speed_mps,
+                    "axle_height_m": res.height_m, "rolling_radius_m": res.rolling_radius_m,
+                    "revolutions": res.revolutions, "orders": res.orders,
+                    "frame": "ISO/TYDEX W; forces of the tire on the axle: radial z, lateral y, tangential x",
+                    **{comp: {"mean_n": res.mean_n[comp], "peak_to_peak_n": res.peak_to_peak_n[comp],
+                              "harmonics_n": res.harmonics_n[comp]} for comp in res.harmonics_n}})
+        return 0
+    from rich.table import Table
+    con = stdout_console()
+    con.print(f"[bold]{tire.name}[/bold]  ({args.model})")
+    con.print(f"load {args.load:g} N (axle height {1e3 * res.height_m:.1f} mm), speed {args.speed:g} m/s, free "
+              f"rolling (radius {1e3 * res.rolling_radius_m:.1f} mm), {res.revolutions} revolution(s)")
+    table = Table(title="force variation on the axle (peak-to-peak of harmonics 1-10, amplitude per order)",
+                  title_justify="left")
+    for col in ["force", "mean (N)", "p-p (N)"] + [f"H{k}" for k in res.orders]:
+        table.add_column(col, justify="right")
+    for comp in res.harmonics_n:
+        table.add_row(comp, f"{res.mean_n[comp]:.0f}", f"{res.peak_to_peak_n[comp]:.1f}",
+                      *(f"{a:.1f}" for a in res.harmonics_n[comp]))
+    con.print(table)
+    return 0
+
+
+def uniformity_plot(tire, res, path):
+    from .plots import _figure, _save
+    import numpy as np
+
+    fig = _figure(10.0, 7.0)
+    axes = fig.subplots(2, 3)
+    order = np.argsort(res.angle_deg)
+    width = 0.8
+    for col, comp in enumerate(res.harmonics_n):
+        ax = axes[0, col]
+        for rev, f in enumerate(res.forces[comp]):
+            ax.plot(res.angle_deg[order], f[order], linewidth=0.9, label=f"revolution {rev + 1}")
+        ax.set_xlabel("tire angle in contact θ (deg)")
+        ax.set_ylabel(f"{comp} force (N)")
+        ax.set_xlim(0, 360)
+        ax.set_title(f"{comp}: p-p {res.peak_to_peak_n[comp]:.0f} N", fontsize=9)
+        bars = axes[1, col]
+        bars.bar(res.orders, res.harmonics_n[comp], width=width)
+        bars.set_xticks(res.orders)
+        bars.set_xlabel("harmonic order")
+        bars.set_ylabel(f"{comp} amplitude (N)")
+        for ax_ in (ax, bars):
+            ax_.grid(True, linewidth=0.3)
+        if res.revolutions > 1:
+            ax.legend(fontsize=7)
+    fig.suptitle(f"{tire.name}: uniformity at Fz = {res.load_n:g} N, V = {res.speed_mps:g} m/s, fixed axle "
+                 "(forces of the tire on the axle, W frame)", fontsize=10)
+    return _save(fig, path)
 
 
 # -- run: prescribed rim motion ---------------------------------------------------------------

@@ -117,8 +117,10 @@ def footprint(tire: Tire, load: float, pressure: float | None = None) -> Footpri
     length = (xs.max() - xs.min() + block_len) if xs.size else 0.0
     width = (ys.max() - ys.min() + block_w) if ys.size else 0.0
     fz = global_output(tire, inst, "road_force_z")
-    return Footprint(fz, point.deflection_m, float(length), float(width), float(contact.sum() * lay["area"]),
-                     xs, ys, ps)
+    # with a tread pattern a block stands for its land only (grooves carry nothing)
+    land = np.broadcast_to(lay.get("land", 1.0), contact.shape)
+    area = float(np.sum(land[contact]) * lay["area"])
+    return Footprint(fz, point.deflection_m, float(length), float(width), area, xs, ys, ps)
 
 
 @dataclass

@@ -6,10 +6,13 @@ import math
 import numpy as np
 
 from ..modeling.system import System
+from .imperfections import add_imperfections
 from .belt import (BeltJoint, BeltLink, BeltNode, RimContact, Sidewall, SidewallFriction, SidewallMaxwell,
                    lateral_shape_values, node_position)
 from .parameters import StructureParameters
+from .pattern import MIN_LAND
 from .rim import FreeRim
+from .misuse import add_misuse_contact
 from .tread import SmoothTreadBlock, TreadBlock
 from ..road import FlatRoad
 
@@ -81,6 +84,7 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
     if v["rim_contact_stiffness"] > 0:
         contact = sys.add(prefix + "rim_contact", RimContact(belt_width=width, rim_width=v["rim_width"], **opts), count=n,
                           theta=theta, radius=R, length=arc, rim_radius=v["rim_radius"],
+                          seat_radius=v["rim_seat_radius"],
                           inner_offset=v["belt_inner_offset"], stiffness=v["rim_contact_stiffness"],
                           progressivity=v["rim_contact_progressivity"])
         sys.connect(contact.port("node"), nodes.port("node"))
@@ -103,20 +107,23 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
     sys.connect(joints.port("prev"), nodes.port("node")[prev_])
     sys.connect(joints.port("node"), nodes.port("node"))
     sys.connect(joints.port("next"), nodes.port("node")[next_])
+    imperfect_rim_side, imperfect_moving = add_imperfections(sys, params, prefix, opts, theta, tension0)
+    rim_side += imperfect_rim_side
 
     if params.has_tread:
         add_tread(sys, params, nodes, road or FlatRoad(), free_rim, prefix, smooth)
+    rim_side += add_misuse_contact(sys, params, nodes, road or FlatRoad(), free_rim, prefix)
     if free_rim:
         rim = sys.add(prefix + "rim", FreeRim(), mass=v["rim_mass"], spin_inertia=v["rim_spin_inertia"], gravity=v["gravity"])
         rim.set_start("z", R + (v["tread_height"] if params.has_tread else 0.0))   # standing, unloaded
-        frame_users = [nodes] + rim_side + ([sys.arrays[prefix + "tread"]] if params.has_tread else [])
+        frame_users = [nodes] + rim_side + imperfect_moving + ([sys.arrays[prefix + "tread"]] if params.has_tread else [])
         for arr in frame_users:
             sys.connect(arr.port("rim"), rim.port("rim")[np.zeros(arr.count, dtype=int)])
         for out in ("x", "y", "z", "spin", "spin_rate"):
             sys.output(prefix + f"rim_{out}", rim, out)
     sys.output(prefix + "kinetic_energy", nodes, "kinetic_energy_rim_frame")
     sys.output(prefix + "potential_energy", nodes, "frame_potential")
-    for arr in (sidewall, links, joints):
+    for arr in [sidewall, links, joints] + imperfect_rim_side:
         sys.output(prefix + "potential_energy", arr, "potential_energy")
     sys.output(prefix + "sidewall_dissipation", sidewall, "dissipation")
     for out in HUB_OUTPUTS:
@@ -126,7 +133,9 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
 
 
 def tread_layout(params: StructureParameters) -> dict:
-    """Where the blocks sit: per block its segment, fraction along it, lateral position, area."""
+    """Where the blocks sit: per block its segment, fraction along it, lateral position; ``area`` of one cell
+    of the block grid. With a tread pattern also per block its ``land`` fraction of the cell and its
+    ``height_loss``; cells without land have no block."""
     v = params.values
     n = params.segments
     per, strips = int(v["blocks_per_segment"]), int(v["tread_strips"])
@@ -139,7 +148,17 @@ def tread_layout(params: StructureParameters) -> dict:
     y = np.tile(np.tile(y_strip, along), n)
     arc = 2 * math.pi * v["belt_radius"] / n
     area = (width / strips) * (arc / along)
-    return {"segment": seg, "xi": xi, "y": y, "area": area, "count": n * per}
+    lay = {"segment": seg, "xi": xi, "y": y, "area": area, "count": n * per}
+    return lay if params.pattern is None else _patterned(lay, params.pattern, arc, along, width / strips, width)
+
+
+def _patterned(lay: dict, pattern, arc: float, along: int, strip_width: float, width: float) -> dict:
+    """The layout's blocks on land only, with their land fraction and height loss."""
+    s = arc * (lay["segment"] + lay["xi"])                     # arc position along the belt line
+    land, loss = pattern.cells(s, arc / along, lay["y"], strip_width, width)
+    keep = land > MIN_LAND
+    out = {key: lay[key][keep] for key in ("segment", "xi", "y")}
+    return {**out, "area": lay["area"], "land": land[keep], "height_loss": loss[keep], "count": int(keep.sum())}
 
 
 def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: bool, prefix: str = "",
@@ -150,7 +169,7 @@ def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: b
     theta = 2 * math.pi * np.arange(n) / n
     seg = lay["segment"]
     nxt = (seg + 1) % n
-    area = lay["area"]
+    area = lay["area"] * lay["land"] if "land" in lay else lay["area"]
     friction = {}
     for kind in ("adhesion", "max", "sliding", "blocking"):
         for lvl in ("low", "med", "high"):
@@ -164,13 +183,18 @@ def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: b
     trig = {f"{f}_{name}": fn(angle) for name, angle in (("theta", theta_block), ("theta_a", theta_a),
                                                            ("theta_b", theta_b)) for f, fn in (("cos", np.cos),
                                                                                               ("sin", np.sin))}
+    height = v["tread_height"]
+    if params.imperfections is not None:
+        height = height * params.imperfections.factor("tread_gauge_var_vs_angle_spline", theta_block)
+    if "height_loss" in lay:
+        height = height - lay["height_loss"]
     psi = lateral_shape_values(params.shapes, lay["y"], v["belt_width"])
     shapes = {f"psi_{k + 1}": psi[:, k] for k in range(params.shapes)}
     block_type = SmoothTreadBlock if smooth else TreadBlock
     blocks = sys.add(prefix + "tread", block_type(shapes=params.shapes, belt_width=v["belt_width"],
                                                    free_rim=free_rim, road=road), count=lay["count"], **trig, **shapes,
                      xi=lay["xi"], y=lay["y"],
-                     radius=v["belt_radius"], height=v["tread_height"], area=area,
+                     radius=v["belt_radius"], height=height, area=area,
                      normal_stiffness=v["tread_normal_stiffness"] * area,
                      normal_damping=v["tread_normal_damping"] * area,
                      tangential_stiffness=v["tread_tangential_stiffness"] * area,

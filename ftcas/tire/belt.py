@@ -292,19 +292,22 @@ class SidewallFriction(BeltComponent):
 
 
 class RimContact(BeltComponent):
-    """Progressive unilateral springs along both rim flanges, against the belt's inner side (misuse)."""
+    """Progressive unilateral springs along both rim flanges, against the belt's inner side, and on
+    the rim's well in the middle (bead seat radius ``seat_radius``), which a belt cupped by a deep
+    deflection reaches first (misuse)."""
 
     def define(self, e: ElementBuilder) -> None:
         shapes, width, flanges = self.shapes, self.options["belt_width"], self.options["rim_width"]
         node, theta, radius, length = self.segment_link(e)
         rim_radius = e.parameter("rim_radius", positive=True)
+        seat_radius = e.parameter("seat_radius", 0.0, min=0.0, doc="0: no contact in the middle")
         offset = e.parameter("inner_offset", 0.0, min=0.0)
         k = e.parameter("stiffness", 0.0, min=0.0) * length
         k3 = e.parameter("progressivity", 0.0, min=0.0) * length
         energy, total = 0, 0
-        for side in (-1.0, 1.0):
-            inner = radius + radial_at(node.q, side * 0.5 * flanges, shapes, width, radius) - offset
-            pen = ca.fmax(rim_radius - inner, 0.0)
+        for y, limit in ((-0.5 * flanges, rim_radius), (0.5 * flanges, rim_radius), (0.0, seat_radius)):
+            inner = radius + radial_at(node.q, y, shapes, width, radius) - offset
+            pen = ca.fmax(limit - inner, 0.0)
             energy += 0.5 * k * pen ** 2 + 0.25 * k3 * pen ** 4
             total += k * pen + k3 * pen ** 3
         apply_energy(e, node, energy)

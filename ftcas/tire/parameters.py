@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..errors import ModelError
 from ..io import tir
+from .imperfections import SECTION as IMPERFECTIONS_SECTION, read_imperfections
+from .pattern import SECTION as PATTERN_SECTION, read_pattern
 
 L, F, M, T, P = "length", "force", "mass", "time", "pressure"
 
@@ -73,6 +75,17 @@ STRUCTURE_KEYS = [
     # rim to belt contact (misuse, run-flat), per length and flange
     Key("rim_contact_stiffness", {F: 1, L: -2}, 0.0, min=0.0),
     Key("rim_contact_progressivity", {F: 1, L: -4}, 0.0, min=0.0),
+    Key("rim_seat_radius", {L: 1}, 0.0, min=0.0, doc="rim bead seat radius: belt-to-rim contact in the middle "
+                                                      "of the rim (0: at the flanges only)"),
+    # misuse: the rim flange tips against the road, per length of flange; contact points on the side walls'
+    # outer halves, per wall area (0: off)
+    Key("rim_road_contact_stiffness", {F: 1, L: -2}, 0.0, min=0.0, doc="rim flange against road, per flange length"),
+    Key("rim_road_contact_progressivity", {F: 1, L: -4}, 0.0, min=0.0),
+    Key("rim_road_friction", {}, 0.5, min=0.0, doc="friction coefficient of the flange on the road"),
+    Key("sidewall_contact_stiffness", {F: 1, L: -3}, 0.0, min=0.0, doc="side wall against road or kerb, per area"),
+    Key("sidewall_contact_progressivity", {F: 1, L: -5}, 0.0, min=0.0),
+    Key("sidewall_contact_friction", {}, 0.8, min=0.0),
+    Key("sidewall_bulge", {L: 1}, 0.0, min=0.0, doc="outward bulge of the side wall at mid height (contact geometry)"),
     # pressure and rotation
     Key("nominal_pressure", {P: 1}, min=0.0, doc="pressure at which belt_radius is the inflated radius"),
     Key("centrifugal_tension_share", {}, 1.0, min=0.0, max=1.0,
@@ -126,6 +139,8 @@ class StructureParameters:
     """SI values of every key of :data:`STRUCTURE_KEYS`, :data:`NUMERICS_KEYS` and :data:`OPERATING_KEYS`."""
     values: dict
     source: str = "<defaults>"
+    imperfections: object = None     # ftcas.tire.imperfections.Imperfections: [FTCAS_IMPERFECTIONS], None = perfect
+    pattern: object = None           # ftcas.tire.pattern.TreadPattern: [FTCAS_TREAD_PATTERN], None = plain blocks
 
     def __getattr__(self, name):
         try:
@@ -139,7 +154,7 @@ class StructureParameters:
             if key not in new:
                 raise ModelError(f"unknown structure parameter {key!r}")
             new[key] = value
-        params = StructureParameters(new, self.source)
+        params = replace(self, values=new)
         params.validate()
         return params
 
@@ -216,6 +231,7 @@ def read_structure(pf: tir.PropertyFile) -> StructureParameters:
             values[k.name] = tir.convert(raw, k.dimension, scales) if pf.has(section, k.name) else raw
     params = StructureParameters(values, pf.path)
     params.validate(pf)
+    params = replace(params, imperfections=read_imperfections(pf), pattern=read_pattern(pf, params))
     for section, keys in sections:
         known = {k.name for k in keys}
         for key, entry in pf.section(section).items():
@@ -251,6 +267,9 @@ def to_property_file(params: StructureParameters, base: tir.PropertyFile | None 
     for name in keep:
         if name not in header:
             pf.sections[name], pf.order = dict(base.sections[name]), pf.order + [name]
+    for name, extra in ((IMPERFECTIONS_SECTION, params.imperfections), (PATTERN_SECTION, params.pattern)):
+        if extra is not None and name not in pf.sections:        # written as they were read
+            pf.sections[name], pf.order = dict(extra.entries), pf.order + [name]
     for section, keys in params.sections():
         unknown = {key: entry for key, entry in (base.section(section) if base else {}).items()
                    if key not in {k.name for k in keys}}          # kept as they were, not used

@@ -122,18 +122,20 @@ class PointContactTire(Component):
 
 
 class WheelGuide(Component):
-    """Stiff longitudinal and lateral guidance of a free rim along x = x0 + speed t, y = 0: the
-    suspension's links, which carry the tire's horizontal forces to the body (here: to ground)."""
+    """Stiff longitudinal and lateral guidance of a free rim along x = x0 + speed t,
+    y = lateral_speed t: the suspension's links, which carry the tire's horizontal forces to the
+    body (here: to ground)."""
 
     def define(self, e: ElementBuilder) -> None:
         x0 = e.parameter("x0", 0.0, unit="m")
         speed = e.parameter("speed", 0.0, unit="m/s")
+        lateral_speed = e.parameter("lateral_speed", 0.0, unit="m/s")
         k = e.parameter("stiffness", 2.0e6, unit="N/m", positive=True)
         c = e.parameter("damping", 1.0e4, unit="N s/m", min=0.0, doc="about half critical with the wheel")
         rim = e.port("rim", 4)
         t = e.time
         fx = -k * (rim.q[0] - x0 - speed * t) - c * (rim.v[0] - speed)
-        fy = -k * rim.q[1] - c * rim.v[1]
+        fy = -k * (rim.q[1] - lateral_speed * t) - c * (rim.v[1] - lateral_speed)
         e.apply(rim, ca.vertcat(fx, fy, 0, 0))
         e.output("force_x", fx)
         e.output("force_y", fy)

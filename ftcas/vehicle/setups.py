@@ -78,6 +78,8 @@ class VehicleModel:
     wheel_x0: dict                          # corner prefix -> wheel x at t = 0
     control_inputs: list[str]
     scheme: object = None
+    #: further inputs held or scheduled during a run: name -> value, or function of time (arrays)
+    schedule: dict = field(default_factory=dict)
 
     @cached_property
     def flat(self):
@@ -99,6 +101,8 @@ class VehicleModel:
         rows = np.tile(self.default_inputs(), (len(t), 1))
         for name, values in self.road_inputs(t).items():
             rows[:, f.input_names.index(name)] = values
+        for name, value in self.schedule.items():
+            rows[:, f.input_names.index(name)] = value(np.asarray(t, float)) if callable(value) else value
         if controls is not None:
             controls = np.atleast_2d(np.asarray(controls, float).T).T.reshape(len(t), -1)
             for j, name in enumerate(self.control_inputs):

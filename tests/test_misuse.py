@@ -1,0 +1,96 @@
+"""Misuse contact (rim flange on the road, side walls) and the misuse rig."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from ftcas.modeling.elements import PointMass
+from ftcas.modeling.system import System
+from ftcas.road import FlatRoad
+from ftcas.rigs.misuse import CASES, run_misuse
+from ftcas.runtime.native import compile_model
+from ftcas.tire.misuse import CREEP_SPEED, RimRoadContact
+from ftcas.tire.parameters import load
+from ftcas.tire.rim import spin_inputs
+
+from helpers import ROOT, ftcas
+
+TIRE = ROOT / "models" / "passenger_205_55R16.tir"
+NUMERICS = dict(belt_segments=60, shape_functions=3, blocks_per_segment=16, tread_strips=8)
+
+
+def _flange_points(n=72, radius=0.2207, width=0.165, k=1e6, mu=0.5):
+    """The flange points of a prescribed rim alone (and a lone mass: a model needs one unknown)."""
+    sys_ = System("flange")
+    sys_.add("dummy", PointMass())
+    theta = np.tile(2 * math.pi * np.arange(n) / n, 2)
+    arr = sys_.add("rim_road", RimRoadContact(road=FlatRoad()), count=2 * n, cos_theta=np.cos(theta),
+                   sin_theta=np.sin(theta), y=np.repeat([-width / 2, width / 2], n), radius=radius, stiffness=k,
+                   friction=mu)
+    for out in ("contact_force", "hub_force_x", "hub_force_z", "hub_moment_y"):
+        sys_.output(out, arr, out)
+    return sys_.flatten(), theta
+
+
+@pytest.mark.parametrize("depth", [0.002, 0.01])
+def test_rim_flange_force_is_the_sum_of_its_penetrated_points(depth):
+    flat, theta = _flange_points()
+    inst = compile_model(flat).instance()
+    u = flat.input_defaults.copy()
+    values = spin_inputs(0.0)
+    values.update(rim_pos_z=0.2207 - depth, rim_vel_x=2.0)          # sliding forward at 2 m/s
+    for key, value in values.items():
+        u[flat.input_names.index(key)] = value
+    inst.reset(u=u)
+    g = dict(zip(flat.global_output_names, inst.outputs()[1]))
+    # a flange point at theta sits at radius * e_r(theta), e_r = (cos theta, 0, -sin theta): theta = 90 deg is down
+    z = (0.2207 - depth) - 0.2207 * np.sin(theta)
+    pen = np.maximum(-z, 0.0)
+    expected = np.sum(1e6 * pen)
+    assert g["contact_force"] == pytest.approx(expected, rel=1e-12)
+    assert g["hub_force_z"] == pytest.approx(expected, rel=1e-12)
+    # regularised Coulomb against the 2 m/s slide (the flange points' velocity is the rim's: no spin)
+    assert g["hub_force_x"] == pytest.approx(-0.5 * expected * 2.0 / math.hypot(2.0, CREEP_SPEED), rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def misuse_runs():
+    params, _ = load(TIRE)
+    params = params.with_values(**NUMERICS)
+    return {case: run_misuse(params, case) for case in (*CASES, "normal")}
+
+
+def test_every_misuse_case_completes(misuse_runs):
+    for case in CASES:
+        result = misuse_runs[case]
+        assert result.completed, (case, result.message)
+        assert result.min_step_s > 0
+        assert result.peak_force_n > 4000.0
+
+
+def test_rim_contact_in_bottoming_and_not_in_normal_rolling(misuse_runs):
+    assert misuse_runs["bottoming"].as_dict()["rim_contact_peak_n"] > 1000.0
+    normal = misuse_runs["normal"].as_dict()
+    assert normal["rim_contact_peak_n"] == 0.0
+    assert normal["contacts"]["sidewall_road"]["peak_n"] == 0.0
+
+
+def test_kerb_strike_loads_the_side_wall_sideways(misuse_runs):
+    curb = misuse_runs["curb"]
+    assert curb.peaks["sidewall_road"][0] > 500.0
+    # the kerb pushes the wheel back out: a lateral force on the rim towards -y at the strike
+    assert np.min(curb.outputs["hub_force_y"]) < -500.0
+
+
+def test_misuse_command_json_and_bad_case(tmp_path):
+    proc = ftcas("rig", "misuse", TIRE, "--case", "runflat", "--segments", "60", "--shapes", "3", "--blocks", "16",
+                 "--json", "--plot", tmp_path / "runflat.png", timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    for key in ("case", "completed", "peak_force_n", "rim_contact_peak_n", "min_step_s"):
+        assert key in out
+    assert out["completed"] is True
+    assert (tmp_path / "runflat.png").read_bytes()[:4] == b"\x89PNG"
+    bad = ftcas("rig", "misuse", TIRE, "--case", "sinkhole")
+    assert bad.returncode == 2 and "invalid choice" in bad.stderr
