@@ -129,6 +129,29 @@ def radial_at(dofs, y, shapes: int, width: float, radius):
     return value
 
 
+ATMOSPHERE = 101325.0      # Pa
+
+
+def cavity_pressure(e: ElementBuilder):
+    """Gauge pressure in the cavity, from the operating-condition inputs.
+
+    With ``cold_inflation_pressure`` > 0 (gauge, filled at ``cold_temperature``) the air follows the
+    gas law in a rigid cavity, p_abs / T_air constant: p = (p_cold + p_atm) T_air / T_cold - p_atm,
+    with ``air_temperature`` (K) the inflation air's temperature now (an input until the thermal
+    model drives it). Otherwise ``inflation_pressure`` is the gauge pressure itself. All are run-time
+    inputs: a step may change them at no cost. The cavity's volume change with deflection is not
+    modelled (about 1 % at the rated load for a passenger tire).
+    """
+    if "cavity_pressure" not in e.shared:
+        direct = e.input("inflation_pressure", 0.0, unit="Pa")
+        cold = e.input("cold_inflation_pressure", 0.0, unit="Pa")
+        air = e.input("air_temperature", 293.15, unit="K")
+        fill = e.input("cold_temperature", 293.15, unit="K")
+        gas_law = (cold + ATMOSPHERE) * air / ca.fmax(fill, 1.0) - ATMOSPHERE
+        e.shared["cavity_pressure"] = ca.if_else(cold > 0, gas_law, direct)
+    return e.shared["cavity_pressure"]
+
+
 def apply_energy(e: ElementBuilder, port, energy, dissipation=None) -> None:
     """Forces -dU/dq (and -dD/dv for a Rayleigh dissipation function) on a port."""
     e.apply(port, -ca.gradient(energy, port.q))
@@ -186,7 +209,7 @@ class Sidewall(BeltComponent):
     def define(self, e: ElementBuilder) -> None:
         shapes, width = self.shapes, self.options["belt_width"]
         node, theta, radius, length = self.segment_link(e)
-        p = e.input("inflation_pressure", 0.0, unit="Pa")
+        p = cavity_pressure(e)
         stiff = {}
         for name in ("radial", "tangential", "lateral", "torsion"):
             k0 = e.parameter(f"{name}_stiffness", 0.0, min=0.0)
@@ -328,7 +351,7 @@ class BeltLink(BeltComponent):
         ea = e.parameter("extension_stiffness", positive=True)
         gj = e.parameter("torsion_stiffness", 0.0, min=0.0)
         width_p = e.parameter("pressurized_width", 0.0, min=0.0)
-        p = e.input("inflation_pressure", 0.0, unit="Pa")
+        p = cavity_pressure(e)
         ra, rb = node_position(a.q, theta_a, radius), node_position(b.q, theta_b, radius)
         chord = rb - ra
         length = ca.norm_2(chord)

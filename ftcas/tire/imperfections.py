@@ -55,7 +55,8 @@ import numpy as np
 
 from ..io import tir
 from ..modeling.component import ElementBuilder
-from .belt import BeltComponent, add_hub_outputs, apply_energy, basis, lateral_shape_values, polar, radial_at
+from .belt import (BeltComponent, add_hub_outputs, apply_energy, basis, cavity_pressure, lateral_shape_values, polar,
+                   radial_at)
 from .rim import rim_frame
 
 SECTION = "FTCAS_IMPERFECTIONS"
@@ -191,7 +192,7 @@ class SidewallRestShift(BeltComponent):
     def define(self, e: ElementBuilder) -> None:
         shapes, width = self.shapes, self.options["belt_width"]
         node, theta, radius, length = self.segment_link(e)
-        p = e.input("inflation_pressure", 0.0, unit="Pa")
+        p = cavity_pressure(e)
         k = {name: (e.parameter(f"{name}_stiffness", 0.0, min=0.0)
                     + e.parameter(f"{name}_stiffness_per_pressure", 0.0, min=0.0) * p) * length
              for name in ("radial", "tangential")}
@@ -218,7 +219,7 @@ class SidewallCoupling(BeltComponent):
 
     def define(self, e: ElementBuilder) -> None:
         node, theta, radius, length = self.segment_link(e)
-        p = e.input("inflation_pressure", 0.0, unit="Pa")
+        p = cavity_pressure(e)
         stiff = {name: e.parameter(f"{name}_stiffness", 0.0, min=0.0)
                  + e.parameter(f"{name}_stiffness_per_pressure", 0.0, min=0.0) * p for name in ("radial", "tangential")}
         conicity = e.parameter("conicity", 0.0, unit="rad")
