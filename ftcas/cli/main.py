@@ -16,7 +16,7 @@ from .common import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 
 #: subcommand modules, in the order ``ftcas --help`` lists them
 COMMANDS = ("cmd_inspect", "cmd_modes", "cmd_rig", "cmd_bench", "cmd_demo", "cmd_export", "cmd_estimate",
-            "cmd_ocp")
+            "cmd_ocp", "cmd_fit")
 
 
 def version() -> str:
