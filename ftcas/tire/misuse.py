@@ -52,6 +52,17 @@ def road_point_contact(e, road, point, velocity, stiffness, progressivity, frict
     return f_n * normal + f_t, f_n, pen
 
 
+def rim_takes(e, rim, force, lever):
+    """The rim takes ``force`` (global) at rim-frame point ``lever``: on a free rim as a load, and as the
+    element's hub force and moment outputs (global, about the rim centre)."""
+    moment_rim = ca.cross(lever, rim.to_rim(force))
+    rim.apply_reaction(e, force, moment_rim)
+    moment = rim.to_global(moment_rim)
+    for i, axis in enumerate("xyz"):
+        e.output(f"hub_force_{axis}", force[i])
+        e.output(f"hub_moment_{axis}", moment[i])
+
+
 class RimRoadContact(Component):
     """One point of a rim flange tip against the road. Options: ``road``, ``free_rim``."""
 
@@ -74,12 +85,7 @@ class RimRoadContact(Component):
         velocity = rim.velocity + rim.to_global(ca.cross(rim.omega, r))
         force, f_n, pen = road_point_contact(e, self.options["road"], point, velocity, k, k3, mu)
         e.active_when(pen, margin=0.03)
-        moment_rim = ca.cross(r, rim.to_rim(force))
-        rim.apply_reaction(e, force, moment_rim)
-        moment = rim.to_global(moment_rim)
-        for i, axis in enumerate("xyz"):
-            e.output(f"hub_force_{axis}", force[i])
-            e.output(f"hub_moment_{axis}", moment[i])
+        rim_takes(e, rim, force, r)
         e.output("contact_force", f_n)
 
 
@@ -123,13 +129,7 @@ class SidewallContact(BeltComponent):
         f_rim = rim.to_rim(force)
         e.apply(node, ca.mtimes(ca.jacobian(r, q).T, f_rim))
         # the flange end of the wall is the rim's: it takes the share (1 - s) at the flange point
-        share = (1 - s) * force
-        moment_rim = ca.cross(r_flange, (1 - s) * f_rim)
-        rim.apply_reaction(e, share, moment_rim)
-        moment = rim.to_global(moment_rim)
-        for i, axis in enumerate("xyz"):
-            e.output(f"hub_force_{axis}", share[i])
-            e.output(f"hub_moment_{axis}", moment[i])
+        rim_takes(e, rim, (1 - s) * force, r_flange)
         e.output("contact_force", f_n)
 
 
