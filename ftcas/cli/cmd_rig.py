@@ -32,7 +32,7 @@ from .common import UserError, _short, add_json_flag, figure_path, positive_int,
     stdout_console
 
 HELP = ("virtual test rigs of a tire with tread: static load-deflection, footprint, slip (flat track), stiffness, "
-        "cleat, rolling resistance, parking, uniformity, prescribed rim motion")
+        "cleat, rolling resistance, parking, uniformity, misuse, prescribed rim motion")
 ALPHA_MAX, KAPPA_MAX, CAMBER_MAX = 30.0, 1.0, 60.0
 PARKING_MAX = 45.0              # deg: largest parking steer angle
 CLEAT_X0 = 1.0                  # m: cleat centre on the road of the cleat rig
