@@ -106,9 +106,8 @@ def stage_cost(model, y: dict, weights: Weights, reference: dict):
 
 def trajectory_cost(model, outputs: dict, h: float, weights: Weights, reference: dict) -> float:
     """The cost of a simulated run: ``outputs`` name -> values at nodes 1..N."""
-    n = len(outputs["tire_load" if "tire_load" in outputs else f"{model.corners[0]}tire_load"])
     y = {k: np.asarray(v, float) for k, v in outputs.items()}
-    return float(np.sum(stage_cost(model, y, weights, reference)) * h / (n * h))
+    return float(np.mean(stage_cost(model, y, weights, reference)))       # h sum / (N h): the mean
 
 
 def constraint_violation(model, outputs: dict, limits: Limits) -> dict:

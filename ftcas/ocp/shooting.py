@@ -55,9 +55,15 @@ class ShootingOcp:
         self.control_index = [f.input_names.index(n) for n in model.control_inputs]
         self._output_jacobian = self._make_output_jacobian()
         mass = sp.csr_matrix(f.mass_matrix())
-        nq, nz = f.nq, f.nz
+        nq, nz, nx = f.nq, f.nz, f.nx
         self.mass_q = mass[:nq, :nq]
         self.cap_z = mass[nq:nq + nz, nq:nq + nz]
+        # constant pieces of every step's linearisation, built once (the loop runs for every step)
+        self.mass_q_rows = sp.vstack([self.mass_q, sp.csr_matrix((nx - nq, nq))], format="csr")
+        self.zero_tail = sp.csr_matrix((nx, nx - nq))
+        sc = f.scheme
+        self.newton_mass = sp.block_diag([self.mass_q / (sc.beta * h * h), self.cap_z / (sc.gamma * h),
+                                          sp.csr_matrix((f.nw, f.nw))], format="csr")
 
     # -- pieces ---------------------------------------------------------------------------
     def expand(self, U: np.ndarray) -> np.ndarray:
@@ -107,8 +113,6 @@ class ShootingOcp:
         def csr(values):
             return sp.csr_matrix((values, pattern[1], pattern[0]), shape=(nx, nx))
         D = np.zeros((self.N + 1, ns, self.n_free))
-        mass_full = sp.block_diag([self.mass_q / (beta * h * h), self.cap_z / (gamma * h),
-                                   sp.csr_matrix((f.nw, f.nw))], format="csr")
         for n in range(self.N):
             s1, u1 = S[n + 1], rows[n]
             x1, v1, acc1 = s1[:nx], s1[nx:nx + nq], s1[nx + nq:]
@@ -116,8 +120,8 @@ class ShootingOcp:
             _, jv = inst.evaluate(x1, v1, acc1[:nq], u1, None, t[n], c=(0, 1, 0, 0, 0), h=h)
             _, ja = inst.evaluate(x1, v1, acc1[:nq], u1, None, t[n], c=(0, 0, 1, 0, 0), h=h)
             Jx, Jv, Ja = csr(jx), csr(jv)[:, :nq], csr(ja)[:, :nq]
-            K = (Jx + sp.hstack([Jv * (gamma / (beta * h)), sp.csr_matrix((nx, nx - nq))])
-                 + sp.hstack([Ja / (beta * h * h), sp.csr_matrix((nx, nx - nq))]) + mass_full)
+            # the C's own Newton matrix: d r / d x1 with v1, a1 (and z1') following x1 by Newmark
+            K = Jx + sp.hstack([Jv * (gamma / (beta * h)) + Ja / (beta * h * h), self.zero_tail]) + self.newton_mass
             d0 = D[n]
             dq0, dz0 = d0[:nq], d0[nq:nq + nz]
             dv0 = d0[nx:nx + nq]
@@ -126,7 +130,7 @@ class ShootingOcp:
             Qv = dv0 + h * (1 - gamma) * da0 - (gamma / (beta * h)) * P
             Pa = -P / (beta * h * h)
             Pz = -(dz0 + h * (1 - gamma) * dzd0) / (gamma * h)
-            rhs = Jv @ Qv + (Ja + self.mass_q_pad(nx)) @ Pa
+            rhs = Jv @ Qv + (Ja + self.mass_q_rows) @ Pa
             if nz:
                 rhs[nq:nq + nz] += self.cap_z @ Pz
             # the commands enter the residual linearly (actuator lag): d r / d u by one difference
@@ -144,10 +148,6 @@ class ShootingOcp:
             if nz:
                 D[n + 1, nx + 2 * nq:] = dz1 / (gamma * h) + Pz
         return D
-
-    def mass_q_pad(self, nx: int):
-        nq = self.mass_q.shape[0]
-        return sp.vstack([self.mass_q, sp.csr_matrix((nx - nq, nq))], format="csr")
 
     # -- the iteration ----------------------------------------------------------------------
     def solve(self, start, U0: np.ndarray | None = None, reference: dict | None = None, max_iter: int = 12,

@@ -14,7 +14,7 @@ from scipy.optimize import minimize_scalar
 
 from ..errors import ModelError
 from ..road import Bump, road_from_spec
-from ..vehicle.setups import QuarterCarData, quarter_car, road_heights, study_tire
+from ..vehicle.setups import QuarterCarData, quarter_car, study_tire
 from .mpc import MpcController, time_solves
 from .problem import Limits, Weights, constraint_violation, trajectory_cost
 from .replay import run_controls
@@ -151,13 +151,14 @@ class Study:
     def tune(self, signal: str, bounds) -> tuple[float, object]:
         """The gain minimising the full-model cost of u = -gain * signal (bounded scalar search)."""
         o = self.opts
+        runs = {}
 
         def cost(gain):
-            run = run_controls(self.full, self._start(self.full), o.h, self.N, feedback=self.feedback(signal, gain))
-            return self.cost(run.outputs)
+            runs[gain] = run_controls(self.full, self._start(self.full), o.h, self.N,
+                                      feedback=self.feedback(signal, gain))
+            return self.cost(runs[gain].outputs)
         best = minimize_scalar(cost, bounds=bounds, method="bounded", options={"xatol": 20.0, "maxiter": 25})
-        run = run_controls(self.full, self._start(self.full), o.h, self.N, feedback=self.feedback(signal, best.x))
-        return float(best.x), run
+        return float(best.x), runs[best.x]           # the bounded search returns a point it evaluated
 
     def mpc_loop(self):
         """MPC every mpc_step on the point-contact design model, the plant the full ftcas tire model."""
@@ -189,9 +190,8 @@ class Study:
                         "actuator_force": y["actuator_force"]}
                 x_now = x_wheel0 + o.speed * (t - t_win0)
                 xs = x_now + o.speed * o.mpc_step * np.arange(o.mpc_horizon + 1)
-                heights = road_heights(self.road, xs)
-                rates = (road_heights(self.road, xs + 1e-4) - road_heights(self.road, xs - 1e-4)) / 2e-4 * o.speed
-                p = ctrl.parameters(meas, state["command"], np.vstack([heights, rates]))
+                heights, slopes = self.road.profile(xs)
+                p = ctrl.parameters(meas, state["command"], np.vstack([heights, slopes * o.speed]))
                 sol = ctrl.solve(p, state["warm"], compiled)
                 state["params"].append(p)
                 state["warm"], state["command"] = sol["w"], float(np.clip(sol["command"], -o.limits.force,

@@ -24,6 +24,20 @@ class Surface:
         return n / ca.norm_2(n)
 
 
+@dataclass
+class LocalPlane:
+    """The road under one point: height, slopes, surface velocity and friction scaling there, the unit
+    normal (n_z its vertical component) and the point's penetration along the normal."""
+    height: ca.SX
+    slope_x: ca.SX
+    slope_y: ca.SX
+    velocity: ca.SX
+    friction: ca.SX
+    normal: ca.SX
+    n_z: ca.SX
+    penetration: ca.SX
+
+
 def _smoothstep(s):
     s = ca.fmin(ca.fmax(s, 0.0), 1.0)
     return s * s * (3 - 2 * s)
@@ -46,11 +60,29 @@ class Road:
             else e.inputs["road_friction_scale"][0]
         return Surface(height, ca.gradient(height, x), ca.gradient(height, y), velocity, scale)
 
+    def local_plane(self, point, t, e) -> "LocalPlane":
+        """The road's tangent plane under a point (global, SX): what a contact element pushes against."""
+        X, Y = ca.SX.sym("X"), ca.SX.sym("Y")
+        surf = self.surface(X, Y, t, e)
+        H, Hx, Hy, velocity, friction = ca.substitute(
+            [surf.height, surf.slope_x, surf.slope_y, surf.velocity, surf.friction], [X, Y], [point[0], point[1]])
+        n_z = 1.0 / ca.sqrt(1 + Hx ** 2 + Hy ** 2)
+        return LocalPlane(H, Hx, Hy, velocity, friction, ca.vertcat(-Hx, -Hy, 1.0) * n_z, n_z,
+                          (H - point[2]) * n_z)
+
     def height(self, x, y, t=0.0) -> float:
         """Numeric height (for rigs and plots)."""
+        return float(self.profile(np.atleast_1d(float(x)), y, t)[0][0])
+
+    def profile(self, x, y=0.0, t=0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Numeric heights and slopes dH/dx at the points ``x`` (one y and t): a road under a moving
+        point-contact wheel, a preview for a controller. Inputs take their defaults."""
         X, Y, T = ca.SX.sym("x"), ca.SX.sym("y"), ca.SX.sym("t")
         h, _ = self.shape(X, Y, T, _NoInputs())
-        return float(ca.Function("h", [X, Y, T], [h])(x, y, t))
+        x = np.asarray(x, float).ravel()
+        fn = ca.Function("profile", [X, Y, T], [h, ca.gradient(h, X)]).map(len(x))
+        heights, slopes = fn(x.reshape(1, -1), y, t)
+        return np.asarray(heights).ravel(), np.asarray(slopes).ravel()
 
 
 class _NoInputs:

@@ -38,17 +38,12 @@ RIM_POINTS = 72          # per flange: 5 degrees, about 19 mm on a 16 inch rim
 
 def road_point_contact(e, road, point, velocity, stiffness, progressivity, friction):
     """Force of the road on a point (global position and velocity): (force, normal force, penetration)."""
-    X, Y = ca.SX.sym("X"), ca.SX.sym("Y")
-    surf = road.surface(X, Y, e.time, e)
-    H, Hx, Hy, v_road, scale = ca.substitute([surf.height, surf.slope_x, surf.slope_y, surf.velocity, surf.friction],
-                                             [X, Y], [point[0], point[1]])
-    n_z = 1.0 / ca.sqrt(1 + Hx ** 2 + Hy ** 2)
-    normal = ca.vertcat(-Hx, -Hy, 1.0) * n_z
-    pen = (H - point[2]) * n_z
+    plane = road.local_plane(point, e.time, e)
+    pen, normal = plane.penetration, plane.normal
     f_n = ca.if_else(pen > 0, stiffness * pen + progressivity * pen ** 3, 0.0)
-    v_rel = velocity - v_road
+    v_rel = velocity - plane.velocity
     v_t = v_rel - ca.dot(v_rel, normal) * normal
-    f_t = -friction * scale * f_n * v_t / ca.sqrt(ca.sumsqr(v_t) + CREEP_SPEED ** 2)
+    f_t = -friction * plane.friction * f_n * v_t / ca.sqrt(ca.sumsqr(v_t) + CREEP_SPEED ** 2)
     return f_n * normal + f_t, f_n, pen
 
 

@@ -95,14 +95,9 @@ class TreadBlock(BeltComponent):
         normal = rim.to_global(n_base)
         p_tip0 = p_base + height * normal
 
-        X, Y = ca.SX.sym("X"), ca.SX.sym("Y")
-        surf = road.surface(X, Y, t, e)
-        road_h = ca.substitute([surf.height, surf.slope_x, surf.slope_y, surf.velocity, surf.friction],
-                               [X, Y], [p_tip0[0], p_tip0[1]])
-        H, Hx, Hy, v_road, fscale = road_h
-        n_z = 1.0 / ca.sqrt(1 + Hx ** 2 + Hy ** 2)
-        n_road = ca.vertcat(-Hx, -Hy, 1.0) * n_z
-        pen = (H - p_tip0[2]) * n_z
+        plane = road.local_plane(p_tip0, t, e)
+        Hx, Hy, v_road, fscale, n_z = plane.slope_x, plane.slope_y, plane.velocity, plane.friction, plane.n_z
+        n_road, pen = plane.normal, plane.penetration
         pen_rate = (Hx * v_base[0] + Hy * v_base[1] - v_base[2] + v_road[2]) * n_z
         return dict(a=a, b=b, c_n=c_n, c_n3=c_n3, d_n=d_n, c_t=c_t, d_t=d_t, stick_speed=stick_speed, area=area,
                     law=law, temperature=temperature, h=h, rim=rim, height=height, dofs=dofs, rates=rates,

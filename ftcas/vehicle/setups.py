@@ -104,7 +104,7 @@ class VehicleModel:
         for name, value in self.schedule.items():
             rows[:, f.input_names.index(name)] = value(np.asarray(t, float)) if callable(value) else value
         if controls is not None:
-            controls = np.atleast_2d(np.asarray(controls, float).T).T.reshape(len(t), -1)
+            controls = np.asarray(controls, float).reshape(len(t), -1)
             for j, name in enumerate(self.control_inputs):
                 rows[:, f.input_names.index(name)] = controls[:, j]
         return rows
@@ -125,10 +125,7 @@ class VehicleModel:
             return {}
         out = {}
         for corner in self.corners:
-            x = self.wheel_x0[corner] + self.speed * np.asarray(t, float)
-            heights = road_heights(self.road, x)
-            dx = 1e-4
-            slope = (road_heights(self.road, x + dx) - road_heights(self.road, x - dx)) / (2 * dx)
+            heights, slope = self.road.profile(self.wheel_x0[corner] + self.speed * np.asarray(t, float))
             out[f"{corner}road_height"] = heights
             out[f"{corner}road_height_rate"] = slope * self.speed
         return out
@@ -174,15 +171,6 @@ def study_tire(path, segments: int = 24, blocks: int = 10) -> StructureParameter
     from ..tire.parameters import load
     params, _ = load(path)
     return params.with_values(belt_segments=segments, shape_functions=0, blocks_per_segment=blocks, tread_strips=1)
-
-
-def road_heights(road: Road, x: np.ndarray) -> np.ndarray:
-    import casadi as ca
-    X = ca.SX.sym("x")
-    from ..road.surfaces import _NoInputs
-    height, _ = road.shape(X, ca.SX(0.0), ca.SX(0.0), _NoInputs())
-    fn = ca.Function("h", [X], [height]).map(len(x))
-    return np.asarray(fn(np.asarray(x, float).reshape(1, -1))).ravel()
 
 
 def _corner(sys: System, prefix: str, data: QuarterCarData, tire: StructureParameters | None, road: Road,
@@ -277,4 +265,4 @@ def half_car(tire: StructureParameters | None = None, data: HalfCarData | None =
     return VehicleModel(sys, "half_car", speed, road, tire, ["front_", "rear_"], x0, commands)
 
 
-__all__ = ["QuarterCarData", "HalfCarData", "VehicleModel", "quarter_car", "half_car", "road_heights", "study_tire"]
+__all__ = ["QuarterCarData", "HalfCarData", "VehicleModel", "quarter_car", "half_car", "study_tire"]
