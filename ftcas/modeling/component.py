@@ -360,5 +360,9 @@ class Component:
         return builder
 
     def structure_key(self) -> tuple:
-        """Identifies the generated kernel: same class and options, same code."""
-        return (type(self).__module__, type(self).__qualname__, tuple(sorted(self.options.items())))
+        """Identifies the generated kernel: same class and options, same code. An option that is an
+        object describing itself (a road) counts by its description."""
+        def key(value):
+            return tuple(sorted(value.describe().items())) if hasattr(value, "describe") else value
+        return (type(self).__module__, type(self).__qualname__,
+                tuple(sorted((name, key(value)) for name, value in self.options.items())))

@@ -61,11 +61,6 @@ def rim_takes(e, rim, force, lever):
 class RimRoadContact(Component):
     """One point of a rim flange tip against the road. Options: ``road``, ``free_rim``."""
 
-    def structure_key(self) -> tuple:
-        opts = {k: v for k, v in self.options.items() if k != "road"}
-        return (*super().structure_key()[:2], tuple(sorted(opts.items())),
-                tuple(sorted(self.options["road"].describe().items())))
-
     def define(self, e) -> None:
         rim = rim_frame(e, bool(self.options.get("free_rim")))
         cos_t, sin_t = e.parameter("cos_theta"), e.parameter("sin_theta")
@@ -87,11 +82,6 @@ class RimRoadContact(Component):
 class SidewallContact(BeltComponent):
     """One point on a side wall between the rim flange and the belt edge of one node.
     Options: ``shapes``, ``free_rim``, ``road``, ``belt_width``, ``side`` (+1 or -1)."""
-
-    def structure_key(self) -> tuple:
-        opts = {k: v for k, v in self.options.items() if k != "road"}
-        return (*super().structure_key()[:2], tuple(sorted(opts.items())),
-                tuple(sorted(self.options["road"].describe().items())))
 
     def define(self, e) -> None:
         shapes, width, side = self.shapes, self.options["belt_width"], float(self.options["side"])

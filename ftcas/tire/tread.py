@@ -38,12 +38,6 @@ def friction_parameter_names() -> list[str]:
 class TreadBlock(BeltComponent):
     """One tread block. Options: ``shapes``, ``belt_width``, ``free_rim``, ``road`` (a :class:`~ftcas.road.Road`)."""
 
-    def structure_key(self) -> tuple:
-        opts = {k: v for k, v in self.options.items() if k != "road"}
-        road = self.options["road"]
-        return (*super().structure_key()[:2], tuple(sorted(opts.items())),
-                tuple(sorted(road.describe().items())))
-
     def _contact_geometry(self, e) -> dict:
         """Ports, parameters, base point, normal and road plane of the block (shared by both contact laws)."""
         shapes, road = self.shapes, self.options["road"]
