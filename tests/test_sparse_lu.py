@@ -26,7 +26,7 @@ class _CPattern(ctypes.Structure):
 
 
 @pytest.fixture(scope="module")
-def clib():
+def lu_library():
     sources = {name: (CODEGEN / name).read_text() for name in ("ftcas_lu.c", "ftcas_lu.h")}
     res = build_shared(sources, "ftcas_lu_test", extra_flags=("-Wextra", "-Werror"))
     lib = ctypes.CDLL(str(res.library))
@@ -34,14 +34,29 @@ def clib():
     lib.ftcas_lu_factor.argtypes = [ctypes.POINTER(_CPattern), _DP, _DP, _IP, ctypes.c_double, _IP]
     lib.ftcas_lu_solve.restype = None
     lib.ftcas_lu_solve.argtypes = [ctypes.POINTER(_CPattern), _DP, _DP, _DP]
+    lib.ftcas_lu_plan_size.restype = ctypes.c_long
+    lib.ftcas_lu_plan_size.argtypes = [ctypes.POINTER(_CPattern), _IP]
+    lib.ftcas_lu_plan_build.restype = None
+    lib.ftcas_lu_plan_build.argtypes = [ctypes.POINTER(_CPattern), _IP, _IP]
+    lib.ftcas_lu_factor_planned.restype = ctypes.c_int
+    lib.ftcas_lu_factor_planned.argtypes = [ctypes.POINTER(_CPattern), _IP, _DP, _DP, _DP, ctypes.c_double, _IP]
+    lib.ftcas_lu_solve_planned.restype = None
+    lib.ftcas_lu_solve_planned.argtypes = [ctypes.POINTER(_CPattern), _IP, _DP, _DP, _DP, _DP]
     return lib
+
+
+@pytest.fixture(scope="module", params=["plain", "planned"])
+def clib(request, lu_library):
+    """The library and which factor/solve pair to use: every numeric test runs on both (the step
+    driver uses the planned one)."""
+    return lu_library, request.param
 
 
 class LU:
     """ctypes wrapper owning the pattern arrays and the caller-supplied workspace."""
 
-    def __init__(self, lib, pat: LUPattern):
-        self.lib, self.pat = lib, pat
+    def __init__(self, clib, pat: LUPattern):
+        (self.lib, self.mode), self.pat = clib, pat
         self._keep = [np.ascontiguousarray(a, dtype=np.int32)
                       for a in (pat.rowptr, pat.colind, pat.diag, pat.perm, pat.a2lu)]
         ptrs = [a.ctypes.data_as(_IP) for a in self._keep]
@@ -49,20 +64,36 @@ class LU:
         self.lu = np.full(pat.nnz_lu, np.nan)                 # garbage on purpose
         self.iwork = np.full(pat.n, -123456, dtype=np.int32)  # garbage on purpose
         self.work = np.full(pat.n, np.nan)
+        self.inv_pivot = np.full(pat.n, np.nan)
+        if self.mode == "planned":
+            size = self.lib.ftcas_lu_plan_size(ctypes.byref(self.c), self.iwork.ctypes.data_as(_IP))
+            self.plan = np.full(size, -99, dtype=np.int32)
+            self.lib.ftcas_lu_plan_build(ctypes.byref(self.c), self.plan.ctypes.data_as(_IP),
+                                         self.iwork.ctypes.data_as(_IP))
 
     def factor(self, a, tol=1e-14, want_index=True):
         a = np.ascontiguousarray(a, dtype=np.float64)
         assert a.size == self.pat.nnz_a
         bad = ctypes.c_int(-7)
-        rc = self.lib.ftcas_lu_factor(ctypes.byref(self.c), a.ctypes.data_as(_DP), self.lu.ctypes.data_as(_DP),
-                                      self.iwork.ctypes.data_as(_IP), tol,
-                                      ctypes.byref(bad) if want_index else None)
+        bad_arg = ctypes.byref(bad) if want_index else None
+        if self.mode == "planned":
+            rc = self.lib.ftcas_lu_factor_planned(ctypes.byref(self.c), self.plan.ctypes.data_as(_IP),
+                                                  a.ctypes.data_as(_DP), self.lu.ctypes.data_as(_DP),
+                                                  self.inv_pivot.ctypes.data_as(_DP), tol, bad_arg)
+        else:
+            rc = self.lib.ftcas_lu_factor(ctypes.byref(self.c), a.ctypes.data_as(_DP), self.lu.ctypes.data_as(_DP),
+                                          self.iwork.ctypes.data_as(_IP), tol, bad_arg)
         return rc, bad.value
 
     def solve(self, b):
         x = np.array(b, dtype=np.float64, copy=True)
-        self.lib.ftcas_lu_solve(ctypes.byref(self.c), self.lu.ctypes.data_as(_DP), x.ctypes.data_as(_DP),
-                                self.work.ctypes.data_as(_DP))
+        if self.mode == "planned":
+            self.lib.ftcas_lu_solve_planned(ctypes.byref(self.c), self.plan.ctypes.data_as(_IP),
+                                            self.lu.ctypes.data_as(_DP), self.inv_pivot.ctypes.data_as(_DP),
+                                            x.ctypes.data_as(_DP), self.work.ctypes.data_as(_DP))
+        else:
+            self.lib.ftcas_lu_solve(ctypes.byref(self.c), self.lu.ctypes.data_as(_DP), x.ctypes.data_as(_DP),
+                                    self.work.ctypes.data_as(_DP))
         return x
 
 
@@ -395,3 +426,22 @@ def test_non_finite_entry(clib, bad_value):
             a[q] = bad_value
             lu = LU(clib, pat)
             assert lu.factor(a) == (FTCAS_LU_SINGULAR, rows[q]), (order, q)
+
+
+def test_planned_factors_equal_plain_ones(lu_library):
+    """The plan regroups the same updates into dense runs: the factors agree to rounding, on the ring
+    pattern of a tire (long runs) and a scattered random one (runs of one)."""
+    rng = np.random.default_rng(8)
+    cases = [ring_pattern(80, 11), ring_pattern(7, 2)]
+    A, mask = random_dominant(rng, 60, 0.08)
+    cases.append((60, *csr_of(mask, rng, shuffle=True)))
+    for n, indptr, indices in cases:
+        A = dense_from(n, indptr, indices, rng.uniform(-1.0, 1.0, len(indices)))
+        A[np.arange(n), np.arange(n)] += np.abs(A).sum(axis=1) + 0.1
+        pat = analyse(n, indptr, indices, "auto")
+        plain, planned = LU((lu_library, "plain"), pat), LU((lu_library, "planned"), pat)
+        a = values_from(A, indptr, indices)
+        assert plain.factor(a)[0] == planned.factor(a)[0] == FTCAS_LU_OK
+        np.testing.assert_allclose(planned.lu, plain.lu, rtol=1e-12, atol=1e-14 * np.abs(plain.lu).max())
+        b = rng.normal(size=n)
+        np.testing.assert_allclose(planned.solve(b), plain.solve(b), rtol=1e-11, atol=1e-13)
