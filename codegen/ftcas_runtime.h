@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 3
+#define FTCAS_ABI_VERSION 4
 
 /* status codes */
 #define FTCAS_OK 0
@@ -42,6 +42,9 @@ typedef struct {
   ftcas_fn active;     /* optional (may be 0): > 0 where the element contributes; others are skipped */
   ftcas_work_fn active_work;
   double active_margin; /* > 0: elements further than this from activity are screened out for a step */
+  ftcas_fn residual;   /* -> r alone: for Newton iterations that keep their factors */
+  ftcas_work_fn residual_work;
+  const unsigned char* vanishing; /* 0, or per output: 1 where it is exactly zero whenever active <= 0 */
 } ftcas_kernel;
 
 typedef struct {
@@ -119,6 +122,7 @@ typedef struct {
   long long steps, newton_iterations, halvings, mode_changes, failed_steps;
   int last_newton_iterations;
   double min_step;
+  long long factorizations;  /* LU factorisations of the step Jacobian (each with a full Jacobian assembly) */
 } ftcas_stats;
 
 /* create / destroy: the only functions that allocate */
@@ -145,6 +149,10 @@ int ftcas_simulate(ftcas_instance* s, int nsteps, double h, const double* u_traj
                    double* g_rec);
 /* per-element outputs (ny) and global outputs (ngout) at the current state; either may be NULL */
 int ftcas_outputs(ftcas_instance* s, double* y, double* g);
+/* which global outputs ftcas_outputs computes: want[k] != 0 for those wanted (ngout flags), NULL: all
+ * (the default). The others come out NaN, and without per-element outputs (y NULL) the elements that
+ * feed none of the wanted ones are not evaluated: a host that reads the hub wrench alone pays for it alone */
+int ftcas_select_outputs(ftcas_instance* s, const unsigned char* want);
 /* summed element residual r (nx) and Jacobian values (jac_nnz, may be NULL) at a given point, with
  * Jacobian coefficients c = (cq, cv, ca, cz, cw); without the constant mass terms. v, acc (nq+nz), u,
  * modes may be NULL: the instance's current values */

@@ -20,13 +20,20 @@ struct ftcas_instance {
   double *xa, *va, *acc_m;            /* evaluation point of the alpha scheme */
   double *r, *jac, *lu, *dx, *mass;
   int* lu_iwork;
+  int* lu_plan;                       /* ftcas_lu_plan_build of the model's pattern: dense inner loops */
   double* lu_work;
+  double* lu_inv_pivot;
   /* element-local buffers, sized for the largest array */
   double *xloc, *vloc, *aloc, *uloc, *rloc, *jloc, *yloc, *mloc;
   double* y_all;                      /* per-element outputs when the caller records only global ones */
   unsigned char* far;                 /* per element of screened arrays: out of reach for this step */
   unsigned char* far_prev;            /* ... and for the step before: such elements need no mode update */
+  double* act_last;                   /* per element of screened arrays: its activity when last looked at */
+  int act_valid;                      /* act_last is of the state the last accepted step ended at */
   int* far_off;                       /* per array: offset into far, -1 when not screened */
+  unsigned char* sums_vanish;         /* per array: every output of it in a global sum is zero while inactive */
+  unsigned char* gout_want;           /* per global output: computed by ftcas_outputs (ftcas_select_outputs) */
+  unsigned char* array_needed;        /* per array: some element output of it enters a wanted global output */
   int screening;                      /* 1 while a step's Newton iterations skip far elements */
   int no_screening;                   /* 1 while a step is redone without screening */
   const double** arg;
@@ -67,11 +74,41 @@ void ftcas_free(ftcas_instance* s) {
   if (!s) return;
   free(s->x); free(s->v); free(s->acc); free(s->x_old); free(s->v_old); free(s->acc_old);
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
-  free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_work);
+  free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->far); free(s->far_prev); free(s->far_off); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->far); free(s->far_prev); free(s->act_last); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s);
+}
+
+/* the array whose element outputs hold flat output index idx, and the output's local index; -1 if none */
+static int array_of_output(const ftcas_model* m, int idx, int* local) {
+  for (int ia = 0; ia < m->narrays; ++ia) {
+    const ftcas_array* a = &m->arrays[ia];
+    const int off = idx - a->y_off;
+    if (a->ny > 0 && off >= 0 && off < a->count * a->ny) {
+      *local = off % a->ny;
+      return ia;
+    }
+  }
+  return -1;
+}
+
+int ftcas_select_outputs(ftcas_instance* s, const unsigned char* want) {
+  if (!s) return FTCAS_ERR_ARG;
+  const ftcas_model* m = s->m;
+  for (int k = 0; k < m->ngout; ++k) s->gout_want[k] = want ? want[k] != 0 : 1;
+  /* arrays with global outputs: needed when one of theirs is wanted; arrays without any: never */
+  memset(s->array_needed, 0, (size_t)m->narrays);
+  for (int k = 0; k < m->ngout; ++k) {
+    if (!s->gout_want[k]) continue;
+    for (int j = m->gout_ptr[k]; j < m->gout_ptr[k + 1]; ++j) {
+      int local = 0;
+      const int ia = array_of_output(m, m->gout_idx[j], &local);
+      if (ia >= 0) s->array_needed[ia] = 1;
+    }
+  }
+  return FTCAS_OK;
 }
 
 static double* dalloc(size_t n, int* ok) {
@@ -81,7 +118,7 @@ static double* dalloc(size_t n, int* ok) {
 }
 
 /* element-local evaluation: gather, call kernel function `which`, return its status */
-enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE, K_ACTIVE };
+enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE, K_ACTIVE, K_RESIDUAL };
 
 static void gather(ftcas_instance* s, const ftcas_array* a, int e, const double* x, const double* v,
                    const double* acc) {
@@ -98,7 +135,7 @@ static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const
                 const double* c, double* out0, double* out1) {
   const ftcas_kernel* k = &s->m->kernels[a->kernel];
   ftcas_fn f = which == K_EVAL ? k->eval : which == K_MASS ? k->mass : which == K_OUTPUT ? k->output
-             : which == K_UPDATE ? k->update : k->active;
+             : which == K_UPDATE ? k->update : which == K_RESIDUAL ? k->residual : k->active;
   s->arg[0] = s->xloc;
   s->arg[1] = s->vloc;
   s->arg[2] = s->aloc;
@@ -129,6 +166,7 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
     const int nx = a->nq + a->nz + a->nw;
     const int skips = m->kernels[a->kernel].active != 0;
     const unsigned char* far = s->screening && s->far_off[ia] >= 0 ? s->far + s->far_off[ia] : NULL;
+    double* act_last = s->far_off[ia] >= 0 ? s->act_last + s->far_off[ia] : NULL;
     gather_inputs(s, a, u);
     for (int e = 0; e < a->count; ++e) {
       if (far && far[e]) continue;    /* screened out at the start of the step */
@@ -137,9 +175,10 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
         double act = 0.0;
         if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
           return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+        if (act_last) act_last[e] = act;
         if (!(act > 0.0)) continue;   /* contributes exactly nothing */
       }
-      if (call(s, a, e, K_EVAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
+      if (call(s, a, e, jac ? K_EVAL : K_RESIDUAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
         return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", m->kernels[a->kernel].name, a->name, e);
       const int* xm = a->xmap + (size_t)e * nx;
       for (int j = 0; j < nx; ++j) {
@@ -159,7 +198,11 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
 }
 
 /* mark (mark = 1) the elements of screened arrays further than their margin from activity, or
- * (mark = 0) count the marked ones that came into action; at (x, v, acc, u, t) */
+ * (mark = 0) count the marked ones that came into action; at (x, v, acc, u, t). Marking after an
+ * accepted step takes each element's activity where it was last looked at in that step (at its end:
+ * the far ones by the check below, the others in the last iteration), a step behind the point asked
+ * for: the mark only spares work, and the check at the end of the step, which looks again at every
+ * marked element, keeps the step exact */
 static int screen(ftcas_instance* s, int mark, const double* x, const double* v, const double* acc, const double* u,
                   const double* modes, double t, const double* c, int* count) {
   const ftcas_model* m = s->m;
@@ -169,6 +212,14 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
     const ftcas_array* a = &m->arrays[ia];
     const double margin = m->kernels[a->kernel].active_margin;
     unsigned char* far = s->far + s->far_off[ia];
+    double* act_last = s->act_last + s->far_off[ia];
+    if (mark && s->act_valid) {
+      for (int e = 0; e < a->count; ++e) {
+        far[e] = act_last[e] < -margin;
+        *count += far[e];
+      }
+      continue;
+    }
     gather_inputs(s, a, u);
     for (int e = 0; e < a->count; ++e) {
       if (!mark && !far[e]) continue;
@@ -176,6 +227,7 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
       double act = 0.0;
       if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+      act_last[e] = act;
       if (mark) {
         far[e] = act < -margin;
         *count += far[e];
@@ -203,8 +255,9 @@ static void add_inertia(ftcas_instance* s, const double* rate, double c_mass, do
 static int factor(ftcas_instance* s, double t) {
   const ftcas_model* m = s->m;
   int bad = -1;
+  s->stats.factorizations++;
   /* the LU works on the Jacobian's CSR values directly: a2lu maps them into lu[] */
-  if (ftcas_lu_factor(&m->lu, s->jac, s->lu, s->lu_iwork, m->pivot_tol, &bad) != FTCAS_LU_OK) {
+  if (ftcas_lu_factor_planned(&m->lu, s->lu_plan, s->jac, s->lu, s->lu_inv_pivot, m->pivot_tol, &bad) != FTCAS_LU_OK) {
     char buf[32];
     return fail(s, FTCAS_ERR_SINGULAR,
                 "singular Jacobian at t=%.9g: no pivot for the equation of %s (a dof without mass or stiffness, "
@@ -217,7 +270,7 @@ static int factor(ftcas_instance* s, double t) {
 /* dx = -J^-1 r with the factors in hand */
 static void solve(ftcas_instance* s) {
   for (int i = 0; i < s->m->nx; ++i) s->dx[i] = -s->r[i];
-  ftcas_lu_solve(&s->m->lu, s->lu, s->dx, s->lu_work);
+  ftcas_lu_solve_planned(&s->m->lu, s->lu_plan, s->lu, s->lu_inv_pivot, s->dx, s->lu_work);
 }
 
 static int factor_solve(ftcas_instance* s, double t) {
@@ -263,8 +316,13 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
   s->u_depth = dalloc((size_t)(FTCAS_MAX_DEPTH + 1) * (m->nu ? m->nu : 1), &ok);
   s->modes = dalloc(m->nmode, &ok);
   s->r = dalloc(nx, &ok); s->dx = dalloc(nx, &ok); s->jac = dalloc(m->jac_nnz, &ok);
-  s->lu = dalloc(m->lu.nnz_lu, &ok); s->lu_work = dalloc(nx, &ok);
+  s->lu = dalloc(m->lu.nnz_lu, &ok); s->lu_work = dalloc(nx, &ok); s->lu_inv_pivot = dalloc(nx, &ok);
   s->lu_iwork = (int*)calloc(nx ? nx : 1, sizeof(int));
+  if (s->lu_iwork) {
+    const long nplan = ftcas_lu_plan_size(&m->lu, s->lu_iwork);
+    s->lu_plan = (int*)malloc((size_t)nplan * sizeof(int));
+    if (s->lu_plan) ftcas_lu_plan_build(&m->lu, s->lu_plan, s->lu_iwork);
+  }
   s->mass = dalloc(m->mass_nnz, &ok);
   int mx = 1, mj = 1, mu = 1, my = 1, mm = 1, mmode = 1;
   int sa = 10, sr = 2, si = 0, sw = 0;
@@ -285,6 +343,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     work_max(kk->output_work, &sa, &sr, &si, &sw);
     work_max(kk->update_work, &sa, &sr, &si, &sw);
     work_max(kk->active_work, &sa, &sr, &si, &sw);
+    work_max(kk->residual_work, &sa, &sr, &si, &sw);
   }
   s->xloc = dalloc(mx, &ok); s->vloc = dalloc(mx, &ok); s->aloc = dalloc(mx, &ok); s->uloc = dalloc(mu, &ok); s->rloc = dalloc(mx, &ok);
   s->jloc = dalloc(mj, &ok); s->yloc = dalloc(my > mmode ? my : mmode, &ok); s->mloc = dalloc(mm, &ok);
@@ -299,7 +358,23 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     }
     s->far = (unsigned char*)calloc(nfar ? nfar : 1, 1);
     s->far_prev = (unsigned char*)calloc(nfar ? nfar : 1, 1);
+    s->act_last = dalloc(nfar, &ok);
   }
+  /* arrays whose inactive elements add nothing to the global outputs: with only those recorded, the
+   * output kernel is skipped where the (cheaper) activity check says inactive */
+  s->sums_vanish = (unsigned char*)calloc(m->narrays ? m->narrays : 1, 1);
+  for (int ia = 0; ia < m->narrays && s->sums_vanish; ++ia) {
+    const ftcas_kernel* kk = &m->kernels[m->arrays[ia].kernel];
+    s->sums_vanish[ia] = kk->active && kk->vanishing && m->arrays[ia].ny > 0;
+  }
+  for (int j = 0; s->sums_vanish && m->ngout && j < m->gout_ptr[m->ngout]; ++j) {
+    int local = 0;
+    const int ia = array_of_output(m, m->gout_idx[j], &local);
+    if (ia >= 0 && s->sums_vanish[ia] && !m->kernels[m->arrays[ia].kernel].vanishing[local]) s->sums_vanish[ia] = 0;
+  }
+  s->gout_want = (unsigned char*)calloc(m->ngout ? m->ngout : 1, 1);
+  s->array_needed = (unsigned char*)calloc(m->narrays ? m->narrays : 1, 1);
+  if (s->gout_want && s->array_needed) ftcas_select_outputs(s, NULL);
   s->arg = (const double**)calloc(sa, sizeof(double*));
   s->res = (double**)calloc(sr, sizeof(double*));
   s->iw = (int*)calloc(si ? si : 1, sizeof(int));
@@ -319,7 +394,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     s->soil = dalloc((size_t)g->nx * (size_t)g->ny, &ok);     /* zero: virgin soil */
     s->soil_cells_buf = dalloc(most, &ok);
   }
-  if (!ok || !s->lu_iwork || !s->arg || !s->res || !s->iw || !s->far_off || !s->far || !s->far_prev) {
+  if (!ok || !s->lu_iwork || !s->lu_plan || !s->sums_vanish || !s->gout_want || !s->array_needed || !s->arg || !s->res || !s->iw || !s->far_off || !s->far || !s->far_prev) {
     ftcas_free(s);
     if (err) snprintf(err, errlen, "out of memory creating an instance of %d unknowns", nx);
     return NULL;
@@ -371,6 +446,7 @@ int ftcas_set_state(ftcas_instance* s, double t, const double* x, const double* 
   if (modes && (st = check_finite(s, modes, m->nmode, "mode", NULL))) return st;
   if (u && (st = check_finite(s, u, m->nu, "input", m->input_names))) return st;
   s->t = t;
+  s->act_valid = 0;                   /* a new state: the next step screens from scratch */
   if (x) memcpy(s->x, x, sizeof(double) * m->nx);
   if (v) memcpy(s->v, v, sizeof(double) * m->nq);
   if (modes) memcpy(s->modes, modes, sizeof(double) * m->nmode);
@@ -411,6 +487,7 @@ int ftcas_initialize(ftcas_instance* s) {
   const double c[6] = {0.0, 0.0, 1.0, 0.0, 1.0, 0.0};
   int st, worst = -1;
   double err = INFINITY;
+  s->act_valid = 0;
   memset(s->acc, 0, sizeof(double) * nqz);
   for (int it = 0; it < m->newton_max_iter; ++it) {
     if ((st = assemble(s, s->x, s->v, s->acc, s->u, s->modes, s->t, c, s->r, s->jac))) return st;
@@ -436,6 +513,7 @@ int ftcas_static(ftcas_instance* s, int max_iter) {
   const ftcas_model* m = s->m;
   const double c[6] = {1.0, 0.0, 0.0, 1.0, 1.0, 0.0};
   int st, worst = -1;
+  s->act_valid = 0;
   memset(s->v, 0, sizeof(double) * m->nq);
   memset(s->acc, 0, sizeof(double) * (m->nq + m->nz));
   for (int it = 0; it < max_iter; ++it) {
@@ -668,9 +746,13 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   st = FTCAS_ERR_NEWTON;
   int exhausted = 1;
   /* simplified Newton: factor the Jacobian on the first iteration and keep it while the corrections
-   * shrink fast; refactor when they do not (contact switching, strong non-linearity) */
+   * shrink fast; refactor when they do not (contact switching, strong non-linearity). The iterations
+   * that keep the factors evaluate residuals only. (Factors kept from an earlier step were tried: the
+   * side walls' friction elements switch between sticking and sliding from step to step, and the old
+   * Jacobian's corrections of their states grow instead of shrinking.) */
   int fresh = 1;
   double prev_err = INFINITY;
+  int stalled = 0;
   for (int it = 1; it <= m->newton_max_iter; ++it) {
     kinematics(s, h);
     for (int i = 0; i < nx; ++i) s->xa[i] = (1.0 - af) * s->x[i] + af * s->x_old[i];
@@ -684,12 +766,23 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     for (int i = 0; i < nx; ++i) s->x[i] += s->dx[i];
     s->stats.newton_iterations++;
     const double err = correction_norm(s, &worst);
+    /* no progress with a Jacobian of this very point, twice in a row: a non-smooth element flips
+     * between two states (a block on a cleat edge); more iterations only repeat them, a halved step
+     * gets past */
+    stalled = fresh && !(err <= 0.9 * prev_err) ? stalled + 1 : 0;
     fresh = !(err <= 0.25 * prev_err);
     prev_err = err;
     if (!isfinite(err)) {
       char buf[32];
       st = fail(s, FTCAS_ERR_NEWTON, "Newton diverged at t=%.9g (h=%.3g) in %s", s->t + h, h,
                 var_name(m, worst, buf, sizeof buf));
+      exhausted = 0;
+      break;
+    }
+    if (stalled >= 2 && err > 1.0) {
+      char buf[32];
+      st = fail(s, FTCAS_ERR_NEWTON, "Newton stalled at t=%.9g (h=%.3g): the corrections stopped shrinking (%s)",
+                s->t + h, h, var_name(m, worst, buf, sizeof buf));
       exhausted = 0;
       break;
     }
@@ -715,6 +808,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       s->stats.steps++;
       s->stats.last_newton_iterations = it;
       if (h < s->stats.min_step) s->stats.min_step = h;
+      s->act_valid = 1;               /* every screened element was looked at in this step */
       return update_modes_after_step(s, h, screened);
     }
     st = FTCAS_ERR_NEWTON;
@@ -726,6 +820,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   }
   s->screening = 0;
   restore(s);
+  s->act_valid = 0;
   s->stats.failed_steps++;
   return st;
 }
@@ -754,6 +849,7 @@ int ftcas_step(ftcas_instance* s, double h, const double* u_next) {
 
 int ftcas_update_modes(ftcas_instance* s, double h) {
   if (!s || !(h >= 0.0)) return FTCAS_ERR_ARG;
+  s->act_valid = 0;
   return update_modes(s, h);
 }
 
@@ -762,10 +858,25 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
   double* yy = y ? y : (g ? s->y_all : NULL);
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
-    if (!a->ny) continue;
+    if (!a->ny || (!y && !s->array_needed[ia])) continue;
+    const ftcas_kernel* kk = &m->kernels[a->kernel];
+    /* looked at first: the elements screened out of the last step (likely inactive still) */
+    const unsigned char* hint = !y && g && s->sums_vanish[ia] && s->far_off[ia] >= 0 ? s->far_prev + s->far_off[ia]
+                                                                                     : NULL;
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
       gather(s, a, e, s->x, s->v, s->acc);
+      if (hint && hint[e]) {
+        double act = 0.0;
+        if (call(s, a, e, K_ACTIVE, s->modes, s->t, NULL, &act, NULL))
+          return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+        if (!(act > 0.0)) {
+          double* ye = yy + a->y_off + (size_t)e * a->ny;
+          for (int j = 0; j < a->ny; ++j)
+            if (kk->vanishing[j]) ye[j] = 0.0;
+          continue;
+        }
+      }
       double* out = s->yloc;
       if (call(s, a, e, K_OUTPUT, s->modes, s->t, NULL, out, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d]", a->name, e);
@@ -774,6 +885,10 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
   }
   if (g) {
     for (int k = 0; k < m->ngout; ++k) {
+      if (!s->gout_want[k]) {
+        g[k] = NAN;                   /* not asked for (ftcas_select_outputs) */
+        continue;
+      }
       double sum = 0.0;
       for (int j = m->gout_ptr[k]; j < m->gout_ptr[k + 1]; ++j) sum += yy[m->gout_idx[j]];
       g[k] = sum;

@@ -25,7 +25,8 @@ struct ftcas_tire {
   double* u;          /* nu: inputs for the end of the next step (accelerations filled in by step) */
   double* zeros;      /* nq zeros: velocities of a static state */
   double* g;          /* ngout: global outputs at the current state */
-  int g_valid;
+  unsigned char* hub_only;  /* ngout flags: the hub wrench's six */
+  int g_valid;        /* 2: every global output of the current state in g, 1: the hub wrench's, 0: none */
   int irim[NRIM][9];
   int ipressure, ifriction, itemperature;
   int ihub[6];
@@ -86,11 +87,13 @@ ftcas_tire* ftcas_tire_create(char* err, int errlen) {
   t->u = (double*)calloc(m->nu ? m->nu : 1, sizeof(double));
   t->zeros = (double*)calloc(m->nq ? m->nq : 1, sizeof(double));
   t->g = (double*)calloc(m->ngout ? m->ngout : 1, sizeof(double));
-  if (!t->u || !t->zeros || !t->g) {
+  t->hub_only = (unsigned char*)calloc(m->ngout ? m->ngout : 1, 1);
+  if (!t->u || !t->zeros || !t->g || !t->hub_only) {
     if (err) snprintf(err, errlen, "out of memory");
     ftcas_tire_free(t);
     return NULL;
   }
+  for (int k = 0; k < 6; ++k) t->hub_only[t->ihub[k]] = 1;
   t->s = ftcas_new(m, err, errlen);
   if (!t->s) {
     ftcas_tire_free(t);
@@ -119,6 +122,7 @@ void ftcas_tire_free(ftcas_tire* t) {
   free(t->u);
   free(t->zeros);
   free(t->g);
+  free(t->hub_only);
   free(t);
 }
 
@@ -243,16 +247,20 @@ int ftcas_tire_step(ftcas_tire* t, double h) {
   return FTCAS_OK;
 }
 
-static int outputs(ftcas_tire* t) {
-  if (t->g_valid) return FTCAS_OK;
+/* the global outputs of the current state, all of them (all = 1) or the hub wrench's alone: a host that
+ * reads only the wrench does not pay for the contact outputs of every tread block */
+static int outputs(ftcas_tire* t, int all) {
+  if (t->g_valid >= (all ? 2 : 1)) return FTCAS_OK;
+  if (!all) ftcas_select_outputs(t->s, t->hub_only);
   int st = ftcas_outputs(t->s, NULL, t->g);
+  if (!all) ftcas_select_outputs(t->s, NULL);
   if (st) return runtime_fail(t, st, "outputs");
-  t->g_valid = 1;
+  t->g_valid = all ? 2 : 1;
   return FTCAS_OK;
 }
 
 void ftcas_tire_hub_wrench(ftcas_tire* t, double force[3], double moment[3]) {
-  int ok = t && outputs(t) == FTCAS_OK;
+  int ok = t && outputs(t, 0) == FTCAS_OK;
   for (int k = 0; k < 3; ++k) {
     if (force) force[k] = ok ? t->g[t->ihub[k]] : NAN;
     if (moment) moment[k] = ok ? t->g[t->ihub[3 + k]] : NAN;
@@ -267,7 +275,7 @@ int ftcas_tire_output(ftcas_tire* t, const char* name, double* value) {
     *value = NAN;
     return tire_fail(t, FTCAS_ERR_ARG, "no global output named '%s'", name);
   }
-  int st = outputs(t);
+  int st = outputs(t, 1);
   *value = st ? NAN : t->g[k];
   return st;
 }

@@ -26,12 +26,19 @@ def kernel_source(model: FlatModel) -> str:
     body = cg.dump()
     table = ['', '#include "ftcas_runtime.h"', '']
     rows = []
-    for kernel in model.kernels:
+    for i, kernel in enumerate(model.kernels):
+        vanishing = "0"
+        if kernel.vanishing:
+            vanishing = f"ftcas_vanishing_{i}"
+            flags = ", ".join("1" if n in kernel.vanishing else "0" for n in kernel.output_names)
+            table.append(f"static const unsigned char {vanishing}[{len(kernel.output_names)}] = {{{flags}}};")
         names = [f.name() for f in kernel.functions()[:4]]
         active = kernel.active.name() if kernel.has_activity else None
-        rows.append("  {\"%s\", %s, %s, %s, %s, %r}" % (
+        resid = kernel.residual.name()
+        rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s}" % (
             kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names),
-            active or "0", (active + "_work") if active else "0", float(kernel.active_margin)))
+            active or "0", (active + "_work") if active else "0", float(kernel.active_margin),
+            resid, resid + "_work", vanishing))
     table.append(f"static const ftcas_kernel ftcas_kernel_table[{max(len(rows), 1)}] = {{")
     table.append(",\n".join(rows))
     table.append("};")

@@ -47,6 +47,9 @@ def test_c_residual_matches_casadi(model):
         r_c, _ = inst.evaluate(x, v, t=0.3)
         r_sym = flat.evaluate(x, v, t=0.3)
         np.testing.assert_allclose(r_c, r_sym, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(r_sym).max()))
+        # the residual-only kernels (the Newton iterations that keep their factors) give the same residual
+        r_only, _ = inst.evaluate(x, v, t=0.3, jacobian=False)
+        np.testing.assert_allclose(r_only, r_c, rtol=1e-14, atol=1e-14 * max(1.0, np.abs(r_c).max()))
 
 
 def test_c_jacobian_matches_symbolic_and_finite_differences(model):
@@ -161,3 +164,26 @@ def test_state_dependent_inertia_through_accelerations():
             _, jac = inst.evaluate(np.zeros(3), np.zeros(3), a=a, c=(0, 0, 1, 0, 0))
             np.testing.assert_allclose(_dense(flat, jac), 0.7 * np.eye(3), rtol=1e-14)
     np.testing.assert_allclose(results[1], results[0], rtol=1e-10, atol=1e-14)
+
+
+def test_selected_global_outputs_alone():
+    """ftcas_select_outputs: recording some global outputs evaluates only the elements that feed them
+    (the others come out NaN), and those recorded are the same bits as with everything recorded."""
+    from ftcas.errors import SimulationError
+    flat = oscillator(k3=1e6, d=0.1, name="duffing").flatten()
+    model = compile_model(flat)
+    runs = {}
+    for record in ("global", ["kinetic_energy"]):
+        inst = model.instance()
+        inst.reset(x=np.full(flat.nx, 0.01))
+        inst.initialize()
+        runs[str(record)] = inst.simulate(200, 1e-3, record_x=False, record_outputs=record)
+    full, some = runs["global"], runs["['kinetic_energy']"]
+    assert np.array_equal(full.output("kinetic_energy"), some.output("kinetic_energy"))
+    assert np.all(np.isnan(some.output("potential_energy"))) and np.all(np.isfinite(full.output("potential_energy")))
+    assert np.ptp(full.output("kinetic_energy")) > 0
+    # the selection holds for that run only
+    _, g = inst.outputs()
+    assert np.all(np.isfinite(g))
+    with pytest.raises(SimulationError, match="no global output"):
+        inst.simulate(1, 1e-3, record_outputs=["kinetic_energy", "nonsense"])

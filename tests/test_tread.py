@@ -231,3 +231,34 @@ def test_friction_power_is_part_of_the_power_the_rim_puts_in():
         share[kappa] = np.mean(g["friction_power"]) / np.mean(p_in)
     assert 0.3 < share[-0.05] < 1.0 and 0.85 < share[-0.3] < 1.0, share
     assert share[-0.3] > share[-0.05]
+
+
+def test_inactive_blocks_outputs_vanish_and_global_sums_skip_them():
+    """With only the global sums recorded, the step skips the output kernel of every element its activity
+    check finds inactive (ftcas.modeling.component.active_when(vanishing=...)). That is exact only where the
+    declared outputs really are zero off the road: rolling on its patch (blocks touching down and lifting
+    off every step), each block that neither touches now nor touched in the step before reports zero
+    force, moment, contact, sliding, pressure and friction power, and the global sums recorded with and
+    without the skip are the same bits."""
+    from ftcas.tire.tread import VANISHING_OUTPUTS
+    tire = Tire.from_file(PASSENGER, segments=60, shapes=3, blocks=24, strips=8)
+    f = tire.flat
+    point = load_deflection(tire, [LOAD])[0]
+    height = tire.unloaded_radius - point.deflection_m
+    n, h = 400, 2e-4
+    U = trajectory(tire, RollingCase(10.0, alpha_deg=2.0, load=LOAD), height,
+                   tire.unloaded_radius - point.deflection_m / 3, n, h)
+    runs = {}
+    for mode in (True, "global"):
+        inst = press(tire, point.deflection_m, increments=10)
+        inst.initialize()
+        runs[mode] = inst.simulate(n, h, u=U, record_x=False, record_outputs=mode)
+    assert np.array_equal(runs[True].g, runs["global"].g)
+    contact = runs[True].y[:, f.output_index("tread", "contact")] > 0.5
+    idle = ~contact[1:] & ~contact[:-1]                   # neither now nor in the step before
+    assert idle.sum() > 0.5 * idle.size and (~idle).sum() > 10 * n     # most idle, some ten touching per step
+    for name in VANISHING_OUTPUTS:
+        values = runs[True].y[1:, f.output_index("tread", name)]
+        assert np.all(values[idle] == 0.0), name
+        if name in ("force_z", "contact"):
+            assert np.any(values[~idle] != 0.0), name

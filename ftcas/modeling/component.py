@@ -165,6 +165,7 @@ class ElementBuilder:
         self.shared: dict[str, object] = {}
         self.activity: ca.SX | None = None
         self.activity_margin = 0.0
+        self.activity_vanishing: tuple[str, ...] | str = ()
 
     # -- declarations -------------------------------------------------------------------
     def _fresh(self, name: str, table: dict, what: str) -> None:
@@ -310,7 +311,7 @@ class ElementBuilder:
             raise ModelError(f"{self.component_name}.{name}: outputs are scalars")
         self.outputs[name] = expr
 
-    def active_when(self, expr, margin: float = 0.0) -> None:
+    def active_when(self, expr, margin: float = 0.0, vanishing: tuple[str, ...] | str = ()) -> None:
         """Declare that the element contributes nothing (zero residual and Jacobian) unless expr > 0.
 
         The generated step skips such elements cheaply, e.g. tread blocks far from the road. The
@@ -318,11 +319,14 @@ class ElementBuilder:
         With a ``margin`` (expr being a distance), elements further than the margin from activity at
         the start of a step are not looked at again during its Newton iterations; the step checks them
         once more at its end and is redone without screening if one came into action.
+        ``vanishing`` names the outputs (or "all") that are exactly zero wherever expr <= 0 as well: when
+        only global sums are recorded, an inactive element's are then not evaluated.
         """
         if margin < 0:
             raise ModelError(f"{self.component_name}: active_when margin must be >= 0")
         self.activity = ca.SX(expr)
         self.activity_margin = float(margin)
+        self.activity_vanishing = vanishing if vanishing == "all" else tuple(vanishing)
 
     def update(self, mode: ca.SX, expr) -> None:
         """New value of a mode after each accepted step, from the state at the end of the step."""

@@ -14,6 +14,7 @@ and the functions are
             J = cq dr/dq + cv dr/dv + ca dr/da | cz dr/dz | cw dr/dw   (sparse, structural)
     mass:   local constant mass / capacity matrix over [q; z]   (depends on p only; inertia
             that depends on the state, as in a rotating frame, goes into r through ``a``)
+    residual: r alone (the iterations that keep their Jacobian factors call this)
     output: per-element outputs
     update: new modes after an accepted step
     active: (optional) > 0 where the element contributes at all; the step skips the others
@@ -62,8 +63,10 @@ class Kernel:
     mass: ca.Function
     output: ca.Function
     update: ca.Function
+    residual: ca.Function
     active: ca.Function | None = None
     active_margin: float = 0.0
+    vanishing: tuple[str, ...] = ()   # outputs exactly zero wherever active <= 0
 
     @property
     def has_activity(self) -> bool:
@@ -87,7 +90,8 @@ class Kernel:
         return np.asarray(sp.row(), dtype=np.int64), np.asarray(sp.get_col(), dtype=np.int64)
 
     def functions(self) -> list[ca.Function]:
-        return [self.eval, self.mass, self.output, self.update] + ([self.active] if self.active is not None else [])
+        return [self.eval, self.mass, self.output, self.update, self.residual] + \
+            ([self.active] if self.active is not None else [])
 
 
 def _local_layout(b: ElementBuilder) -> list[LocalVar]:
@@ -165,6 +169,9 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
     updates = ca.vertcat(*updates) if updates else ca.SX(0, 1)
 
     def function(name, outs, out_names):
+        # common subexpressions found once (SX does not share repeated ones by itself: a belt joint's
+        # Jacobian 1919 -> 1076 instructions)
+        outs = [ca.cse(o) for o in outs]
         try:
             return ca.Function(f"{prefix}_{name}", args, outs, list(ARG_NAMES), out_names)
         except RuntimeError as exc:
@@ -177,9 +184,24 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         param_names=list(b.parameters), input_names=list(b.inputs), mode_names=list(b.modes),
         output_names=list(b.outputs),
         eval=function("eval", [r, jac], ["r", "J"]),
+        # the residual alone: the Newton iterations that keep their factors need no Jacobian, which
+        # is most of the work (a tread block: about 1000 of 10 700 instructions)
+        residual=function("residual", [r], ["r"]),
         mass=function("mass", [mass], ["M"]),
         output=function("output", [outputs], ["y"]),
         update=function("update", [updates], ["m_next"]),
         active=function("active", [b.activity], ["active"]) if b.activity is not None else None,
         active_margin=b.activity_margin,
+        vanishing=_vanishing_outputs(component, b),
     )
+
+
+def _vanishing_outputs(component: Component, b: ElementBuilder) -> tuple[str, ...]:
+    names = b.activity_vanishing
+    if names == "all":
+        return tuple(b.outputs)
+    unknown = [n for n in names if n not in b.outputs]
+    if unknown:
+        raise ModelError(f"{component.name}: active_when(vanishing=...) names outputs it does not declare: "
+                         f"{unknown}; it has {list(b.outputs)}")
+    return tuple(names)

@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 3
+ABI_VERSION = 4
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -34,7 +34,8 @@ class KernelStruct(C.Structure):
     _fields_ = [("name", C.c_char_p)] + [(n, _fn) for n in
                                           ("eval", "mass", "output", "update",
                                            "eval_work", "mass_work", "output_work", "update_work",
-                                           "active", "active_work")] + [("active_margin", C.c_double)]
+                                           "active", "active_work")] + [("active_margin", C.c_double)] + \
+        [(n, _fn) for n in ("residual", "residual_work", "vanishing")]
 
 
 class ArrayStruct(C.Structure):
@@ -71,7 +72,7 @@ class ModelStruct(C.Structure):
 class StatsStruct(C.Structure):
     _fields_ = [("steps", C.c_longlong), ("newton_iterations", C.c_longlong), ("halvings", C.c_longlong),
                 ("mode_changes", C.c_longlong), ("failed_steps", C.c_longlong),
-                ("last_newton_iterations", C.c_int), ("min_step", C.c_double)]
+                ("last_newton_iterations", C.c_int), ("min_step", C.c_double), ("factorizations", C.c_longlong)]
 
 
 def _ip(a: np.ndarray):
@@ -98,6 +99,7 @@ def _load(path: str) -> C.CDLL:
     lib.ftcas_update_modes.argtypes = [C.c_void_p, C.c_double]
     lib.ftcas_simulate.argtypes = [C.c_void_p, C.c_int, C.c_double, _d, _d, _d, _d]
     lib.ftcas_outputs.argtypes = [C.c_void_p, _d, _d]
+    lib.ftcas_select_outputs.argtypes = [C.c_void_p, C.c_char_p]
     lib.ftcas_eval.argtypes = [C.c_void_p, _d, _d, _d, _d, _d, C.c_double, _d, _d, _d]
     lib.ftcas_mass_values.argtypes = [C.c_void_p, _d]
     lib.ftcas_message.restype = C.c_char_p
@@ -301,13 +303,26 @@ class Instance:
         u = None if u is None else np.ascontiguousarray(u, dtype=float)
         self._check(self.lib.ftcas_step(self._ptr, h, _dp(u)), "step")
 
-    def simulate(self, nsteps: int, h: float, u=None, record_x: bool = True, record_outputs: bool | str = True):
+    def simulate(self, nsteps: int, h: float, u=None, record_x: bool = True,
+                 record_outputs: bool | str | list[str] | tuple[str, ...] = True):
         """Run ``nsteps`` steps in one C call; ``u`` is None, one input vector, or nsteps x nu.
 
-        ``record_outputs``: True (per-element and global outputs), "global" (global only: cheaper) or False.
-        Results hold the states after each step (the initial state is not repeated).
+        ``record_outputs``: True (per-element and global outputs), "global" (global only: cheaper), a list
+        of global output names (only these, the others NaN: cheaper still, the elements that feed none of
+        them are not evaluated) or False. Results hold the states after each step (the initial state is
+        not repeated).
         """
         f = self.flat
+        if isinstance(record_outputs, (list, tuple)):
+            unknown = [n for n in record_outputs if n not in f.global_output_names]
+            if unknown:
+                raise SimulationError(f"{f.name}: no global output {unknown}; it has {f.global_output_names}")
+            want = bytes(int(n in record_outputs) for n in f.global_output_names)
+            self.lib.ftcas_select_outputs(self._ptr, want)
+            try:
+                return self.simulate(nsteps, h, u, record_x, "global")
+            finally:
+                self.lib.ftcas_select_outputs(self._ptr, None)
         if u is not None:
             u = np.asarray(u, dtype=float)
             u = np.ascontiguousarray(np.broadcast_to(u, (nsteps, f.nu)) if u.ndim == 1 else u)

@@ -77,7 +77,7 @@ class RimRoadContact(Component):
         point = rim.position + rim.to_global(r)
         velocity = rim.velocity + rim.to_global(ca.cross(rim.omega, r))
         force, f_n, pen = road_point_contact(e, self.options["road"], point, velocity, k, k3, mu)
-        e.active_when(pen, margin=0.03)
+        e.active_when(pen, margin=0.03, vanishing="all")
         rim_takes(e, rim, force, r)
         e.output("contact_force", f_n)
 
@@ -119,7 +119,7 @@ class SidewallContact(BeltComponent):
         point = rim.position + rim.to_global(r)
         velocity = rim.velocity + rim.to_global(r_dot + ca.cross(rim.omega, r))
         force, f_n, pen = road_point_contact(e, self.options["road"], point, velocity, k, k3, mu)
-        e.active_when(pen, margin=0.03)
+        e.active_when(pen, margin=0.03, vanishing="all")
         f_rim = rim.to_rim(force)
         e.apply(node, ca.mtimes(ca.jacobian(r, q).T, f_rim))
         # the flange end of the wall is the rim's: it takes the share (1 - s) at the flange point

@@ -29,6 +29,11 @@ from .friction import KINDS, LEVELS, FrictionLaw
 from .rim import rim_frame
 
 
+# the block's outputs that are zero whenever it is inactive (off the road, and not touching in the last step)
+VANISHING_OUTPUTS = ("normal_force", "force_x", "force_y", "force_z", "contact", "sliding", "pressure",
+                     "friction_power", "moment_x", "moment_y", "moment_z")
+
+
 def friction_parameter_names() -> list[str]:
     names = [f"mu_{k}_{lvl}" for k in KINDS for lvl in LEVELS]
     return names + [f"{lvl}_ground_pressure" for lvl in LEVELS] + ["max_friction_velocity", "sliding_velocity",
@@ -188,7 +193,9 @@ class TreadBlock(BeltComponent):
         kept_power = e.mode("step_friction_power", 0.0)
         # a block that touched in the last step is looked at in this one (its kept friction power returns to 0,
         # and with the thermal model that step's heat feeds the tread)
-        e.active_when(ca.if_else(in_contact_prev > 0.5, 1.0, pen), margin=5e-3)
+        # (the outputs but the tip's position vanish too: a block off the road and not touching in the
+        # last step has no force, and its kept friction power was reset with its contact mode)
+        e.active_when(ca.if_else(in_contact_prev > 0.5, 1.0, pen), margin=5e-3, vanishing=VANISHING_OUTPUTS)
         f_n = ca.if_else(contact, ca.fmax(c_n * pen + c_n3 * pen ** 3 + d_n * pen_rate, 0.0), 0.0)
 
         x_base = p_tip0[:2]
