@@ -121,6 +121,8 @@ def test_bad_sparsity_suffix(tmp_path):
 
 def test_bad_bench_counts():
     assert_user_error(ftcas("bench", "step", "--counts", "60,x"))
+    assert_user_error(ftcas("bench", "--newton-tol", "0"))
+    assert_user_error(ftcas("bench", "--duration", "-1"))
 
 
 def test_demo_mechanism_smoke(tmp_path):

@@ -263,3 +263,4 @@ def test_project_files_and_cli_errors(project, tmp_path):
     assert "Status codes" in (project / "README.txt").read_text()
     assert ftcas_main(["export", "clib", str(tmp_path / "none.tir"), "-o", str(tmp_path / "x")]) == 2
     assert ftcas_main(["export", "clib", str(TIR), "-o", str(tmp_path / "x"), "--road", "nonsense"]) == 2
+    assert ftcas_main(["export", "clib", str(TIR), "-o", str(tmp_path / "x"), "--newton-tol", "-1"]) == 2

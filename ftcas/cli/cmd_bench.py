@@ -33,6 +33,9 @@ def register(subparsers) -> None:
     add_json_flag(p)
     p.add_argument("--duration", type=float, default=1.0, metavar="S",
                    help="simulated seconds of the tire benchmark (default 1)")
+    p.add_argument("--newton-tol", type=float, default=None, metavar="TOL",
+                   help="Newton tolerance of both sets, in each unknown's nominal (default 1e-10, the library's; "
+                        "looser is cheaper and less accurate, see the README)")
     p.set_defaults(run=run_tire)
 
     c = sub.add_parser("compile", help="flatten, C generation and compile time versus the segment count",
@@ -317,9 +320,16 @@ def run_tire(args: argparse.Namespace) -> int:
     from ..rigs.benchmark import benchmark
     from .cmd_modes import DEFAULT_TIRE
 
+    from ..rigs.benchmark import NEWTON_TOL
+    from .common import UserError
+    tol = NEWTON_TOL if args.newton_tol is None else args.newton_tol
+    if not (0.0 < tol < 1.0):
+        raise UserError(f"--newton-tol must lie in (0, 1), got {args.newton_tol}", hint="e.g. --newton-tol 1e-10")
+    if not (args.duration > 0.0):
+        raise UserError(f"--duration must be positive, got {args.duration}", hint="e.g. --duration 0.5")
     err = stderr_console()
     with err.status("tire benchmark: standard and rt numerics, then scaling...") as status:
-        result = benchmark(DEFAULT_TIRE, duration=args.duration,
+        result = benchmark(DEFAULT_TIRE, duration=args.duration, newton_tol=tol,
                            progress=lambda what: status.update(f"tire benchmark: {what} done ..."))
     if args.json:
         print_json({"configs": [{"name": c["name"], "rtf": c["rtf"], "us_per_step": c["us_per_step"],
@@ -329,7 +339,8 @@ def run_tire(args: argparse.Namespace) -> int:
         return 0
     from rich.table import Table
     con = stdout_console()
-    table = Table(title="ftcas bench: default tire, 60 km/h, 4 kN, 10 x 20 mm cleat, one thread", title_justify="left")
+    table = Table(title=f"ftcas bench: default tire, 60 km/h, 4 kN, 10 x 20 mm cleat, one thread, hub wrench out, "
+                        f"Newton tolerance {tol:g}", title_justify="left")
     for col in ("set", "segments", "shapes", "blocks", "h (ms)", "unknowns", "us / step", "Newton / step", "RTF",
                 "target RTF"):
         table.add_column(col, justify="right")

@@ -26,20 +26,29 @@ def register(subparsers) -> None:
                "out/clib/example 0.296 10 100 2e-4")
     c.add_argument("model", metavar="MODEL", help="tire property file (.tir)")
     c.add_argument("-o", "--output", required=True, metavar="DIR", help="directory to write (created if needed)")
-    c.add_argument("--segments", type=positive_int, metavar="N", help="belt segments (default: the file's)")
-    c.add_argument("--shapes", type=int, metavar="X", help="lateral shape functions per segment (default: the file's)")
-    c.add_argument("--blocks", type=positive_int, metavar="B", help="tread blocks per segment (default: the file's)")
-    c.add_argument("--strips", type=positive_int, metavar="S", help="tread strips (default: the file's)")
-    c.add_argument("--road", default="flat", metavar="SPEC",
-                   help="road spec (ftcas.road.surfaces.road_from_spec), compiled into the kernels (default flat); "
-                        "soft soil: soil:SOIL (ftcas.road.soil.soil_from_spec, e.g. soil:sandy_loam or "
-                        "soil:clay:rebound=0.05), with its ground memory (ruts) in the library")
+    add_numerics_flags(c, "compiled into the kernels (default flat); soft soil: soil:SOIL "
+                          "(ftcas.road.soil.soil_from_spec, e.g. soil:sandy_loam or soil:clay:rebound=0.05), with its "
+                          "ground memory (ruts) in the library")
     add_json_flag(c)
     c.set_defaults(run=run_clib)
     from .cmd_export_fmu import add_fmu_parser
     add_fmu_parser(sub)
     p.set_defaults(run=lambda args: (_ for _ in ()).throw(
         UserError("export: give a target", hint="ftcas export clib MODEL.tir -o DIR")))
+
+
+def add_numerics_flags(parser: argparse.ArgumentParser, road_help: str) -> None:
+    """The exported tire's numerics and road (``export clib`` and ``export fmu``)."""
+    parser.add_argument("--segments", type=positive_int, metavar="N", help="belt segments (default: the file's)")
+    parser.add_argument("--shapes", type=int, metavar="X",
+                        help="lateral shape functions per segment (default: the file's)")
+    parser.add_argument("--blocks", type=positive_int, metavar="B", help="tread blocks per segment (default: the file's)")
+    parser.add_argument("--strips", type=positive_int, metavar="S", help="tread strips (default: the file's)")
+    parser.add_argument("--newton-tol", type=float, metavar="TOL",
+                        help="Newton tolerance in each unknown's nominal (default 1e-10; looser, e.g. 1e-6: corrections "
+                             "below 1 nm, is cheaper, and the blocks' stick / slide decisions may differ: see the README)")
+    parser.add_argument("--road", default="flat", metavar="SPEC",
+                        help="road spec (ftcas.road.surfaces.road_from_spec), " + road_help)
 
 
 def export_tire(args):
@@ -57,6 +66,12 @@ def export_tire(args):
         raise UserError(f"{path}: no such tire property file", hint=hint)
     if args.shapes is not None and args.shapes < 0:
         raise UserError(f"--shapes must be >= 0, got {args.shapes}")
+    newton = None
+    if args.newton_tol is not None:
+        if not (0.0 < args.newton_tol < 1.0):
+            raise UserError(f"--newton-tol must lie in (0, 1), got {args.newton_tol}", hint="e.g. --newton-tol 1e-6")
+        from ..discretize.scheme import NewtonOptions
+        newton = NewtonOptions(tol=args.newton_tol, rtol=args.newton_tol)
     kind, _, rest = args.road.partition(":")
     try:
         # soft soil (ftcas.road.soil): the soil's values are kernel parameters and its ground memory model data
@@ -65,7 +80,7 @@ def export_tire(args):
         raise UserError(f"--road: {exc}", hint="e.g. --road flat, --road cleat:height=0.01,width=0.02,x0=1.0 or "
                                                "--road soil:sandy_loam") from None
     tire = Tire.from_file(path, segments=args.segments, shapes=args.shapes, blocks=args.blocks, strips=args.strips,
-                          road=road)
+                          road=road, newton=newton)
     if not tire.params.has_tread:
         raise UserError(f"{path}: no [FTCAS_TREAD] section: the exported tire needs road contact", hint=hint)
     return tire

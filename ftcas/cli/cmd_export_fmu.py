@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import UserError, add_json_flag, positive_int, print_json, stderr_console, stdout_console
+from .common import UserError, add_json_flag, print_json, stderr_console, stdout_console
 
 HELP = "co-simulation FMU (FMI 2.0 or 3.0): rim pose and velocities in, forces and moments on the rim out"
 DESCRIPTION = (
@@ -40,14 +40,9 @@ def add_fmu_parser(export_subparsers) -> argparse.ArgumentParser:
     f.add_argument("model", metavar="MODEL", help="tire property file (.tir)")
     f.add_argument("-o", "--output", required=True, metavar="FMU", help="FMU file to write (e.g. tire.fmu)")
     f.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
-    f.add_argument("--segments", type=positive_int, metavar="N", help="belt segments (default: the file's)")
-    f.add_argument("--shapes", type=int, metavar="X", help="lateral shape functions per segment (default: the file's)")
-    f.add_argument("--blocks", type=positive_int, metavar="B", help="tread blocks per segment (default: the file's)")
-    f.add_argument("--strips", type=positive_int, metavar="S", help="tread strips (default: the file's)")
-    f.add_argument("--road", default="flat", metavar="SPEC",
-                   help="road spec (ftcas.road.surfaces.road_from_spec), compiled in; the FMU's road parameter "
-                        "0 selects it (default flat); soft soil: soil:SOIL (e.g. soil:sandy_loam), with its ground "
-                        "memory (ruts) in the FMU")
+    from .cmd_export import add_numerics_flags
+    add_numerics_flags(f, "compiled in; the FMU's road parameter 0 selects it (default flat); soft soil: soil:SOIL "
+                          "(e.g. soil:sandy_loam), with its ground memory (ruts) in the FMU")
     f.add_argument("--internal-step", type=_positive_float, default=2e-4, metavar="H",
                    help="default of the FMU's internal_step parameter in s (default 2e-4)")
     f.add_argument("--identifier", metavar="NAME", help="model identifier (default: the tire's name)")
