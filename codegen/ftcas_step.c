@@ -770,6 +770,11 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
      * between two states (a block on a cleat edge); more iterations only repeat them, a halved step
      * gets past */
     stalled = fresh && !(err <= 0.9 * prev_err) ? stalled + 1 : 0;
+    /* converged: this correction within the tolerance, or (simplified Newton contracting by theta per
+     * iteration) the error left after it, about theta / (1 - theta) of it, is (Hairer & Wanner's test:
+     * the iteration that would only confirm the last one is not run) */
+    const double theta = it > 1 ? err / prev_err : 1.0;
+    const int converged = err <= 1.0 || (theta <= 0.25 && err * theta / (1.0 - theta) <= 1.0);
     fresh = !(err <= 0.25 * prev_err);
     prev_err = err;
     if (!isfinite(err)) {
@@ -779,14 +784,14 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       exhausted = 0;
       break;
     }
-    if (stalled >= 2 && err > 1.0) {
+    if (stalled >= 2 && !converged) {
       char buf[32];
       st = fail(s, FTCAS_ERR_NEWTON, "Newton stalled at t=%.9g (h=%.3g): the corrections stopped shrinking (%s)",
                 s->t + h, h, var_name(m, worst, buf, sizeof buf));
       exhausted = 0;
       break;
     }
-    if (err <= 1.0 && s->screening) {
+    if (converged && s->screening) {
       /* did a screened element come into action after all? then redo the step looking at everyone */
       int woke = 0;
       s->screening = 0;
@@ -799,7 +804,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
         return st;
       }
     }
-    if (err <= 1.0) {
+    if (converged) {
       const int screened = n_far > 0 && !s->no_screening;
       s->screening = 0;
       kinematics(s, h);

@@ -144,6 +144,11 @@ def radial_at(dofs, y, shapes: int, width: float, radius):
     return value
 
 
+def half_turn(beta):
+    """cos(beta / 2), sin(beta / 2)."""
+    return ca.cos(0.5 * beta), ca.sin(0.5 * beta)
+
+
 def section_point(radial, lateral, beta, y, drop, c_phi, s_phi, bends):
     """(radial, lateral) rim-frame coordinates of a point of the belt's cross-section, radial counted from the
     reference radius and less its ``drop``: the point at lateral ``y``, ``drop`` below the crown line, with
@@ -152,7 +157,9 @@ def section_point(radial, lateral, beta, y, drop, c_phi, s_phi, bends):
     would widen the section by y beta^2 / 2), and moved by the lateral bending shapes' displacements
     ``bends`` (a_k psi_k(y), one per shape) along its turned normal. A flat car belt has drop 0, c_phi 1,
     s_phi 0."""
-    c, s = ca.cos(beta), ca.sin(beta)
+    # from the half angle, which the tread block's tip lever turns by too: one sine and cosine per kernel
+    c_half, s_half = half_turn(beta)
+    c, s = 1 - 2 * s_half ** 2, 2 * s_half * c_half
     radial, lateral = radial + s * y + (1 - c) * drop, lateral + c * y + s * drop
     c_bend, s_bend = c_phi * c + s_phi * s, s_phi * c - c_phi * s
     for bend in bends:

@@ -24,7 +24,7 @@ from __future__ import annotations
 import casadi as ca
 
 from ..modeling.smooth import smooth_relu, smooth_step
-from .belt import BeltComponent, basis, node_position, section_point
+from .belt import BeltComponent, basis, half_turn, node_position, section_point
 from .friction import KINDS, LEVELS, FrictionLaw
 from .rim import rim_frame
 
@@ -123,9 +123,9 @@ class TreadBlock(BeltComponent):
         # other half). On a cambered tire the belt twists flat on the road inside the patch, and this shear
         # pushes away from the lean side: about +0.15 F_z per rad on the passenger tire, against the tread's
         # vertical-compression thrust, -(k_t / k_n) F_z tan(gamma) (-0.375 F_z per rad there)
-        half = 0.5 * q[3]
-        n_base = ((c_phi * ca.cos(half) + s_phi * ca.sin(half)) * n_plane
-                  + (s_phi * ca.cos(half) - c_phi * ca.sin(half)) * e_y)
+        c_half, s_half = half_turn(q[3])
+        n_base = ((c_phi * c_half + s_phi * s_half) * n_plane
+                  + (s_phi * c_half - c_phi * s_half) * e_y)
         dofs = ca.vertcat(qa, qb)
         rates = ca.vertcat(a.v, b.v)
         r_dot = ca.jtimes(r_base, dofs, rates)
