@@ -59,9 +59,11 @@ int ftcas_tire_settle(ftcas_tire* t);
  * whose flange (rim_radius about the axle) reaches below z = 0 is an impossible state:
  * FTCAS_ERR_INPUT (ftcas_tire_settle checks the same) */
 int ftcas_tire_step(ftcas_tire* t, double h);
-/* force and moment of the tire on the rim, at the rim centre, global frame (NaN if unavailable) */
+/* force and moment of the tire on the rim, at the rim centre, global frame (NaN if unavailable); only the
+ * elements that feed them are evaluated (once per step however often it is called) */
 void ftcas_tire_hub_wrench(ftcas_tire* t, double force[3], double moment[3]);
-/* any global output by name (see ftcas_model_info()->output_names) */
+/* any global output by name (see ftcas_model_info()->output_names); the first call after a step evaluates
+ * them all */
 int ftcas_tire_output(ftcas_tire* t, const char* name, double* value);
 /* text of the last error, "" if none */
 const char* ftcas_tire_message(ftcas_tire* t);

@@ -209,8 +209,8 @@ API (ftcas_tire.h; the generic runtime is ftcas_runtime.h, the model data ftcas_
   int  ftcas_tire_settle(t)       static equilibrium at the rim pose set last (standing, lowered in 8
                                   increments), then released at the rim velocities set last
   int  ftcas_tire_step(t, h)      advance t -> t + h
-  void ftcas_tire_hub_wrench(t, force[3], moment[3])
-  int  ftcas_tire_output(t, name, &value)    any global output: {outputs}
+  void ftcas_tire_hub_wrench(t, force[3], moment[3])   evaluates only the elements that feed it
+  int  ftcas_tire_output(t, name, &value)    any global output (evaluates them all): {outputs}
   const char* ftcas_tire_message(t)   double ftcas_tire_time(t)
 Only ftcas_tire_create allocates; there is no global state: instances are independent.
 
