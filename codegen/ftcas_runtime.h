@@ -45,6 +45,7 @@ typedef struct {
   ftcas_fn residual;   /* -> r alone: for Newton iterations that keep their factors */
   ftcas_work_fn residual_work;
   const unsigned char* vanishing; /* 0, or per output: 1 where it is exactly zero whenever active <= 0 */
+  int active_rates;    /* 1: the activity check reads velocities or accelerations (else only x is gathered) */
 } ftcas_kernel;
 
 typedef struct {

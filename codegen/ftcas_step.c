@@ -131,6 +131,13 @@ static void gather(ftcas_instance* s, const ftcas_array* a, int e, const double*
   }
 }
 
+/* gather of the unknowns alone, for kernels that read no rates (velocities, accelerations: left as they are) */
+static void gather_x(ftcas_instance* s, const ftcas_array* a, int e, const double* x) {
+  const int nx = a->nq + a->nz + a->nw;
+  const int* xm = a->xmap + (size_t)e * nx;
+  for (int j = 0; j < nx; ++j) s->xloc[j] = xm[j] >= 0 ? x[xm[j]] : 0.0;
+}
+
 static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const double* modes, double t,
                 const double* c, double* out0, double* out1) {
   const ftcas_kernel* k = &s->m->kernels[a->kernel];
@@ -220,10 +227,12 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
       }
       continue;
     }
+    const int rates = m->kernels[a->kernel].active_rates;
     gather_inputs(s, a, u);
     for (int e = 0; e < a->count; ++e) {
       if (!mark && !far[e]) continue;
-      gather(s, a, e, x, v, acc);
+      if (rates) gather(s, a, e, x, v, acc);
+      else gather_x(s, a, e, x);
       double act = 0.0;
       if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);

@@ -67,6 +67,7 @@ class Kernel:
     active: ca.Function | None = None
     active_margin: float = 0.0
     vanishing: tuple[str, ...] = ()   # outputs exactly zero wherever active <= 0
+    active_rates: bool = False        # the activity check reads velocities or accelerations
 
     @property
     def has_activity(self) -> bool:
@@ -193,6 +194,7 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         active=function("active", [b.activity], ["active"]) if b.activity is not None else None,
         active_margin=b.activity_margin,
         vanishing=_vanishing_outputs(component, b),
+        active_rates=b.activity is not None and nq > 0 and bool(ca.depends_on(b.activity, ca.vertcat(v, acc))),
     )
 
 

@@ -35,7 +35,7 @@ class KernelStruct(C.Structure):
                                           ("eval", "mass", "output", "update",
                                            "eval_work", "mass_work", "output_work", "update_work",
                                            "active", "active_work")] + [("active_margin", C.c_double)] + \
-        [(n, _fn) for n in ("residual", "residual_work", "vanishing")]
+        [(n, _fn) for n in ("residual", "residual_work", "vanishing")] + [("active_rates", C.c_int)]
 
 
 class ArrayStruct(C.Structure):
