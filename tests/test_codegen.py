@@ -187,3 +187,46 @@ def test_selected_global_outputs_alone():
     assert np.all(np.isfinite(g))
     with pytest.raises(SimulationError, match="no global output"):
         inst.simulate(1, 1e-3, record_outputs=["kinetic_energy", "nonsense"])
+
+
+class Stop(Component):
+    """A contact spring under a mass: pushes up with k pen once the mass is ``gap`` below its start, with
+    activity screening (option ``margin``: 0, none)."""
+
+    def define(self, e):
+        gap = e.parameter("gap", 0.01, unit="m")
+        k = e.parameter("k", 2e5, unit="N/m", positive=True)
+        x = e.port("x")
+        pen = -x.q - gap
+        e.active_when(pen, margin=float(self.options.get("margin", 0.0)), vanishing="all")
+        force = ca.if_else(pen > 0, k * pen, 0.0)
+        e.apply(x, -force)
+        e.output("force", force)
+
+
+def test_activity_screening_is_exact():
+    """Elements screened out of a step (further than their margin from contact at its start) are looked
+    at again at its end, and the step is redone with everyone if one came into action: masses falling at
+    up to 8 m/s, 8 mm per step against a 1 mm margin, onto stops at different gaps, bounce exactly as
+    without screening (same bits), and the contact forces recorded as global sums too."""
+    from ftcas.modeling.system import System
+
+    def drop(margin):
+        s = System(f"drops_{int(margin * 1e6)}")
+        masses = s.add("mass", PointMass(), count=6, m=0.5)
+        stops = s.add("stop", Stop(margin=margin), count=6, gap=np.linspace(0.002, 0.03, 6))
+        s.connect(stops.port("x"), masses.port("x"))
+        s.output("stop_force", stops, "force")
+        return s.flatten()
+
+    runs = []
+    for margin in (0.0, 1e-3):
+        flat = drop(margin)
+        inst = compile_model(flat).instance()
+        inst.reset(x=np.zeros(6), v=-np.linspace(1.0, 8.0, 6))
+        inst.initialize()
+        runs.append((inst.simulate(400, 1e-3, record_outputs="global"), inst.stats()))
+    (plain, _), (screened, stats) = runs
+    assert np.array_equal(plain.x, screened.x) and np.array_equal(plain.g, screened.g)
+    assert plain.output("stop_force").max() > 1000.0            # every mass hits its stop and bounces
+    assert np.all(plain.x.min(axis=0) < -np.linspace(0.002, 0.03, 6))
