@@ -779,11 +779,11 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
      * between two states (a block on a cleat edge); more iterations only repeat them, a halved step
      * gets past */
     stalled = fresh && !(err <= 0.9 * prev_err) ? stalled + 1 : 0;
-    /* converged: this correction within the tolerance, or (simplified Newton contracting by theta per
-     * iteration) the error left after it, about theta / (1 - theta) of it, is (Hairer & Wanner's test:
-     * the iteration that would only confirm the last one is not run) */
-    const double theta = it > 1 ? err / prev_err : 1.0;
-    const int converged = err <= 1.0 || (theta <= 0.25 && err * theta / (1.0 - theta) <= 1.0);
+    /* converged: this correction within the tolerance. (Stopping by the contraction estimate instead,
+     * theta / (1 - theta) of the last correction, Hairer & Wanner's test, saves an iteration a step but
+     * was given up: it moves the blocks' discrete decisions, and the uniformity rig's 1 ms steps then
+     * ran into a state no halving gets past.) */
+    const int converged = err <= 1.0;
     fresh = !(err <= 0.25 * prev_err);
     prev_err = err;
     if (!isfinite(err)) {
