@@ -43,6 +43,7 @@ class BenchResult:
     rtf: float
     us_per_step: float
     newton_per_step: float
+    factorizations_per_step: float
     halvings: int
     peak_fz_n: float
 
@@ -71,7 +72,8 @@ def run_config(path: str | Path, name: str, segments: int, shapes: int, blocks: 
     newton = stats["newton_iterations"] - before["newton_iterations"]
     fz = res.output("hub_force_z")
     return BenchResult(name, segments, shapes, blocks, h, newton_tol, n, tire.flat.nx, wall, wall / (n * h), 1e6 * wall / n,
-                       newton / max(steps, 1), stats["halvings"] - before["halvings"], float(fz.max() - fz[0]))
+                       newton / max(steps, 1), (stats["factorizations"] - before["factorizations"]) / max(steps, 1),
+                       stats["halvings"] - before["halvings"], float(fz.max() - fz[0]))
 
 
 def slope(xs, ys) -> float:
