@@ -127,47 +127,41 @@ static int column_runs(const ftcas_lu_pattern* p, int q0, int q1, int* emit) {
   return runs;
 }
 
-static long plan_pass(const ftcas_lu_pattern* p, int* plan, int* iwork) {
+/* one pass over the pattern: counts the runs (plan NULL; *nfac_out the update runs), or writes them
+   (plan of the counted size, nfac the update runs counted before: the solve runs follow them) */
+static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nfac, int* iwork, long* nfac_out) {
   const int n = p->n, nnz = p->nnz_lu;
-  long nfac = 0, nsol = 0;
+  long kfac = 0, ksol = 0;
   int* fac_ptr = plan;
   int* low_ptr = plan ? plan + nnz + 1 : NULL;
   int* up_ptr = plan ? low_ptr + n + 1 : NULL;
   int* fac_runs = plan ? up_ptr + n + 1 : NULL;
-  long total_fac = 0;
-  if (plan) { /* the counting pass ran first: fac_ptr[nnz] holds the number of update runs */
-    total_fac = fac_ptr[nnz];
-  }
-  int* sol_runs = plan ? fac_runs + 3 * total_fac : NULL;
+  int* sol_runs = plan ? fac_runs + 3 * nfac : NULL;
   for (int i = 0; i < n; ++i) {
     for (int q = p->rowptr[i]; q < p->rowptr[i + 1]; ++q) iwork[p->colind[q]] = q;
     for (int q = p->rowptr[i]; q < p->rowptr[i + 1]; ++q) {
-      if (plan) fac_ptr[q] = (int)nfac;
-      if (q < p->diag[i]) nfac += update_runs(p, p->colind[q], iwork, plan ? fac_runs + 3 * nfac : NULL);
+      if (plan) fac_ptr[q] = (int)kfac;
+      if (q < p->diag[i]) kfac += update_runs(p, p->colind[q], iwork, plan ? fac_runs + 3 * kfac : NULL);
     }
-    if (plan) low_ptr[i] = (int)nsol;
-    nsol += column_runs(p, p->rowptr[i], p->diag[i], plan ? sol_runs + 3 * nsol : NULL);
-    if (plan) up_ptr[i] = (int)nsol;
-    nsol += column_runs(p, p->diag[i] + 1, p->rowptr[i + 1], plan ? sol_runs + 3 * nsol : NULL);
+    if (plan) low_ptr[i] = (int)ksol;
+    ksol += column_runs(p, p->rowptr[i], p->diag[i], plan ? sol_runs + 3 * ksol : NULL);
+    if (plan) up_ptr[i] = (int)ksol;
+    ksol += column_runs(p, p->diag[i] + 1, p->rowptr[i + 1], plan ? sol_runs + 3 * ksol : NULL);
   }
   if (plan) {
-    fac_ptr[nnz] = (int)nfac;
-    low_ptr[n] = up_ptr[n] = (int)nsol;
+    fac_ptr[nnz] = (int)kfac;         /* the solve finds its runs behind the update runs by this */
+    low_ptr[n] = up_ptr[n] = (int)ksol;
   }
-  return (long)(nnz + 1) + 2L * (n + 1) + 3L * (nfac + nsol);
+  if (nfac_out) *nfac_out = kfac;
+  return (long)(nnz + 1) + 2L * (n + 1) + 3L * (kfac + ksol);
 }
 
-long ftcas_lu_plan_size(const ftcas_lu_pattern* p, int* iwork) { return plan_pass(p, NULL, iwork); }
+long ftcas_lu_plan_size(const ftcas_lu_pattern* p, int* iwork) { return plan_pass(p, NULL, 0, iwork, NULL); }
 
 void ftcas_lu_plan_build(const ftcas_lu_pattern* p, int* plan, int* iwork) {
-  /* count the update runs first: the solve runs follow them */
   long nfac = 0;
-  for (int i = 0; i < p->n; ++i) {
-    for (int q = p->rowptr[i]; q < p->rowptr[i + 1]; ++q) iwork[p->colind[q]] = q;
-    for (int q = p->rowptr[i]; q < p->diag[i]; ++q) nfac += update_runs(p, p->colind[q], iwork, NULL);
-  }
-  plan[p->nnz_lu] = (int)nfac;
-  plan_pass(p, plan, iwork);
+  plan_pass(p, NULL, 0, iwork, &nfac);
+  plan_pass(p, plan, nfac, iwork, NULL);
 }
 
 /* four independent partial results break the add / max latency chains of the row loops */

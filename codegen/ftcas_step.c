@@ -34,6 +34,7 @@ struct ftcas_instance {
   unsigned char* sums_vanish;         /* per array: every output of it in a global sum is zero while inactive */
   unsigned char* gout_want;           /* per global output: computed by ftcas_outputs (ftcas_select_outputs) */
   unsigned char* array_needed;        /* per array: some element output of it enters a wanted global output */
+  unsigned char* gout_arrays;         /* ngout x narrays: global output k sums outputs of array ia */
   int screening;                      /* 1 while a step's Newton iterations skip far elements */
   int no_screening;                   /* 1 while a step is redone without screening */
   const double** arg;
@@ -76,7 +77,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->far); free(s->far_prev); free(s->act_last); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->far); free(s->far_prev); free(s->act_last); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s);
 }
@@ -100,14 +101,9 @@ int ftcas_select_outputs(ftcas_instance* s, const unsigned char* want) {
   for (int k = 0; k < m->ngout; ++k) s->gout_want[k] = want ? want[k] != 0 : 1;
   /* arrays with global outputs: needed when one of theirs is wanted; arrays without any: never */
   memset(s->array_needed, 0, (size_t)m->narrays);
-  for (int k = 0; k < m->ngout; ++k) {
-    if (!s->gout_want[k]) continue;
-    for (int j = m->gout_ptr[k]; j < m->gout_ptr[k + 1]; ++j) {
-      int local = 0;
-      const int ia = array_of_output(m, m->gout_idx[j], &local);
-      if (ia >= 0) s->array_needed[ia] = 1;
-    }
-  }
+  for (int k = 0; k < m->ngout; ++k)
+    if (s->gout_want[k])
+      for (int ia = 0; ia < m->narrays; ++ia) s->array_needed[ia] |= s->gout_arrays[(size_t)k * m->narrays + ia];
   return FTCAS_OK;
 }
 
@@ -372,18 +368,23 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
   /* arrays whose inactive elements add nothing to the global outputs: with only those recorded, the
    * output kernel is skipped where the (cheaper) activity check says inactive */
   s->sums_vanish = (unsigned char*)calloc(m->narrays ? m->narrays : 1, 1);
+  s->gout_arrays = (unsigned char*)calloc((size_t)(m->ngout ? m->ngout : 1) * (m->narrays ? m->narrays : 1), 1);
   for (int ia = 0; ia < m->narrays && s->sums_vanish; ++ia) {
     const ftcas_kernel* kk = &m->kernels[m->arrays[ia].kernel];
     s->sums_vanish[ia] = kk->active && kk->vanishing && m->arrays[ia].ny > 0;
   }
-  for (int j = 0; s->sums_vanish && m->ngout && j < m->gout_ptr[m->ngout]; ++j) {
-    int local = 0;
-    const int ia = array_of_output(m, m->gout_idx[j], &local);
-    if (ia >= 0 && s->sums_vanish[ia] && !m->kernels[m->arrays[ia].kernel].vanishing[local]) s->sums_vanish[ia] = 0;
-  }
+  /* which arrays each global output sums (ftcas_select_outputs), and whether each such output vanishes */
+  for (int k = 0; k < m->ngout && s->sums_vanish && s->gout_arrays; ++k)
+    for (int j = m->gout_ptr[k]; j < m->gout_ptr[k + 1]; ++j) {
+      int local = 0;
+      const int ia = array_of_output(m, m->gout_idx[j], &local);
+      if (ia < 0) continue;
+      s->gout_arrays[(size_t)k * m->narrays + ia] = 1;
+      if (s->sums_vanish[ia] && !m->kernels[m->arrays[ia].kernel].vanishing[local]) s->sums_vanish[ia] = 0;
+    }
   s->gout_want = (unsigned char*)calloc(m->ngout ? m->ngout : 1, 1);
   s->array_needed = (unsigned char*)calloc(m->narrays ? m->narrays : 1, 1);
-  if (s->gout_want && s->array_needed) ftcas_select_outputs(s, NULL);
+  if (s->gout_want && s->array_needed && s->gout_arrays) ftcas_select_outputs(s, NULL);
   s->arg = (const double**)calloc(sa, sizeof(double*));
   s->res = (double**)calloc(sr, sizeof(double*));
   s->iw = (int*)calloc(si ? si : 1, sizeof(int));
@@ -403,7 +404,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     s->soil = dalloc((size_t)g->nx * (size_t)g->ny, &ok);     /* zero: virgin soil */
     s->soil_cells_buf = dalloc(most, &ok);
   }
-  if (!ok || !s->lu_iwork || !s->lu_plan || !s->sums_vanish || !s->gout_want || !s->array_needed || !s->arg || !s->res || !s->iw || !s->far_off || !s->far || !s->far_prev) {
+  if (!ok || !s->lu_iwork || !s->lu_plan || !s->sums_vanish || !s->gout_want || !s->array_needed || !s->gout_arrays || !s->arg || !s->res || !s->iw || !s->far_off || !s->far || !s->far_prev) {
     ftcas_free(s);
     if (err) snprintf(err, errlen, "out of memory creating an instance of %d unknowns", nx);
     return NULL;

@@ -320,11 +320,8 @@ def run_tire(args: argparse.Namespace) -> int:
     from ..rigs.benchmark import benchmark
     from .cmd_modes import DEFAULT_TIRE
 
-    from ..rigs.benchmark import NEWTON_TOL
-    from .common import UserError
-    tol = NEWTON_TOL if args.newton_tol is None else args.newton_tol
-    if not (0.0 < tol < 1.0):
-        raise UserError(f"--newton-tol must lie in (0, 1), got {args.newton_tol}", hint="e.g. --newton-tol 1e-10")
+    from .common import UserError, newton_options
+    tol = newton_options(args.newton_tol).tol
     if not (args.duration > 0.0):
         raise UserError(f"--duration must be positive, got {args.duration}", hint="e.g. --duration 0.5")
     err = stderr_console()

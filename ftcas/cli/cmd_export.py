@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import UserError, add_json_flag, positive_int, print_json, stderr_console, stdout_console
+from .common import UserError, add_json_flag, newton_options, positive_int, print_json, stderr_console, stdout_console
 
 HELP = "export a tire: a self-contained C library (clib) or a co-simulation FMU (fmu)"
 
@@ -66,12 +66,7 @@ def export_tire(args):
         raise UserError(f"{path}: no such tire property file", hint=hint)
     if args.shapes is not None and args.shapes < 0:
         raise UserError(f"--shapes must be >= 0, got {args.shapes}")
-    newton = None
-    if args.newton_tol is not None:
-        if not (0.0 < args.newton_tol < 1.0):
-            raise UserError(f"--newton-tol must lie in (0, 1), got {args.newton_tol}", hint="e.g. --newton-tol 1e-6")
-        from ..discretize.scheme import NewtonOptions
-        newton = NewtonOptions(tol=args.newton_tol, rtol=args.newton_tol)
+    newton = newton_options(args.newton_tol)
     kind, _, rest = args.road.partition(":")
     try:
         # soft soil (ftcas.road.soil): the soil's values are kernel parameters and its ground memory model data

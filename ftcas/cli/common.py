@@ -108,6 +108,16 @@ def int_list(text: str) -> list[int]:
     return values
 
 
+def newton_options(tol: float | None):
+    """NewtonOptions of a --newton-tol flag (None: the library's default); out of (0, 1) is a UserError."""
+    from ..discretize.scheme import NewtonOptions
+    if tol is None:
+        return NewtonOptions()
+    if not (0.0 < tol < 1.0):
+        raise UserError(f"--newton-tol must lie in (0, 1), got {tol}", hint="e.g. --newton-tol 1e-6")
+    return NewtonOptions(tol=tol, rtol=tol)
+
+
 def positive_int(text: str) -> int:
     try:
         value = int(text)

@@ -58,7 +58,7 @@ class GroundMemoryArray:
 class GroundMemory:
     """A ground that remembers (soft soil's ruts): the largest sinkage z_max of each cell of a regular x-y
     grid, kept by the compiled step (``ftcas_soil_model`` in codegen/ftcas_runtime.h: after every accepted
-    step the touching elements record max(cell, z_max) over their footprints, the others take the mean of
+    step the touching elements record max(cell, z_max) over their footprints, the others take the median of
     the cells under theirs). Constant model data, like the index maps: it does not change the kernels."""
     x0: float                 # centre of cell (0, 0) (m)
     y0: float
