@@ -15,8 +15,11 @@ from pathlib import Path
 
 from ..errors import FtcasError
 
+# -fno-semantic-interposition: in a shared library, calls to its own global functions (CasADi's helpers such
+# as casadi_sq) go through the PLT and are never inlined unless the library promises not to be interposed
+# (7 % of a tire's step)
 DEFAULT_FLAGS = ("-O2", "-fPIC", "-shared", "-std=c99", "-Wall", "-Wno-unused-variable",
-                 "-Wno-unused-parameter", "-Wno-unused-but-set-variable", "-fno-fast-math")
+                 "-Wno-unused-parameter", "-Wno-unused-but-set-variable", "-fno-fast-math", "-fno-semantic-interposition")
 
 
 class BuildError(FtcasError, RuntimeError):
