@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 4
+#define FTCAS_ABI_VERSION 5
 
 /* status codes */
 #define FTCAS_OK 0
@@ -108,6 +108,7 @@ typedef struct {
   double alpha_m, alpha_f, beta, gamma;
   double newton_tol, newton_rtol, pivot_tol;
   int newton_max_iter, max_halvings;
+  int newton_reuse;               /* 1: a step starts from the factors of the step before (same h) */
   const double* nominal;          /* nx: scale of each unknown in the convergence test */
   const char* const* var_names;   /* nx, or NULL */
   const char* const* input_names; /* nu, or NULL */
@@ -154,6 +155,10 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g);
  * (the default). The others come out NaN, and without per-element outputs (y NULL) the elements that
  * feed none of the wanted ones are not evaluated: a host that reads the hub wrench alone pays for it alone */
 int ftcas_select_outputs(ftcas_instance* s, const unsigned char* want);
+/* this instance's Newton convergence test from now on: max_i |dx_i| / (tol * nominal_i + rtol * |x_i|) <= 1
+ * (the model's newton_tol and newton_rtol until set); tol in (0, 1), rtol in [0, 1), else FTCAS_ERR_ARG. A
+ * host may solve its initial state tight and step looser (see the README's benchmark on what it costs) */
+int ftcas_set_newton_tolerance(ftcas_instance* s, double tol, double rtol);
 /* summed element residual r (nx) and Jacobian values (jac_nnz, may be NULL) at a given point, with
  * Jacobian coefficients c = (cq, cv, ca, cz, cw); without the constant mass terms. v, acc (nq+nz), u,
  * modes may be NULL: the instance's current values */

@@ -35,6 +35,8 @@ struct ftcas_instance {
   unsigned char* gout_want;           /* per global output: computed by ftcas_outputs (ftcas_select_outputs) */
   unsigned char* array_needed;        /* per array: some element output of it enters a wanted global output */
   unsigned char* gout_arrays;         /* ngout x narrays: global output k sums outputs of array ia */
+  double newton_tol, newton_rtol;     /* this instance's convergence test (the model's unless set) */
+  double lu_h;                        /* step size the factors in lu belong to; 0: none a step may start from */
   int screening;                      /* 1 while a step's Newton iterations skip far elements */
   int no_screening;                   /* 1 while a step is redone without screening */
   const double** arg;
@@ -93,6 +95,16 @@ static int array_of_output(const ftcas_model* m, int idx, int* local) {
     }
   }
   return -1;
+}
+
+int ftcas_set_newton_tolerance(ftcas_instance* s, double tol, double rtol) {
+  if (!s) return FTCAS_ERR_ARG;
+  if (!(tol > 0.0 && tol < 1.0) || !(rtol >= 0.0 && rtol < 1.0))
+    return fail(s, FTCAS_ERR_ARG, "Newton tolerance must lie in (0, 1) and the relative one in [0, 1), got %g and %g",
+                tol, rtol);
+  s->newton_tol = tol;
+  s->newton_rtol = rtol;
+  return FTCAS_OK;
 }
 
 int ftcas_select_outputs(ftcas_instance* s, const unsigned char* want) {
@@ -312,6 +324,8 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     return NULL;
   }
   s->m = m;
+  s->newton_tol = m->newton_tol;
+  s->newton_rtol = m->newton_rtol;
   int ok = 1;
   const int nx = m->nx, nqz = m->nq + m->nz;
   s->x = dalloc(nx, &ok); s->x_old = dalloc(nx, &ok); s->xa = dalloc(nx, &ok);
@@ -457,6 +471,7 @@ int ftcas_set_state(ftcas_instance* s, double t, const double* x, const double* 
   if (u && (st = check_finite(s, u, m->nu, "input", m->input_names))) return st;
   s->t = t;
   s->act_valid = 0;                   /* a new state: the next step screens from scratch */
+  s->lu_h = 0.0;                      /* ... and factors afresh */
   if (x) memcpy(s->x, x, sizeof(double) * m->nx);
   if (v) memcpy(s->v, v, sizeof(double) * m->nq);
   if (modes) memcpy(s->modes, modes, sizeof(double) * m->nmode);
@@ -479,7 +494,7 @@ static double correction_norm(const ftcas_instance* s, int* worst) {
   const ftcas_model* m = s->m;
   double err = 0.0;
   for (int i = 0; i < m->nx; ++i) {
-    const double scale = m->newton_tol * m->nominal[i] + m->newton_rtol * fabs(s->x[i]);
+    const double scale = s->newton_tol * m->nominal[i] + s->newton_rtol * fabs(s->x[i]);
     const double e = fabs(s->dx[i]) / scale;
     if (!(e <= err)) {   /* also catches NaN */
       err = e;
@@ -498,6 +513,7 @@ int ftcas_initialize(ftcas_instance* s) {
   int st, worst = -1;
   double err = INFINITY;
   s->act_valid = 0;
+  s->lu_h = 0.0;                      /* initialisation factors another matrix into lu */
   memset(s->acc, 0, sizeof(double) * nqz);
   for (int it = 0; it < m->newton_max_iter; ++it) {
     if ((st = assemble(s, s->x, s->v, s->acc, s->u, s->modes, s->t, c, s->r, s->jac))) return st;
@@ -508,7 +524,7 @@ int ftcas_initialize(ftcas_instance* s) {
     /* accelerations enter linearly: only the algebraic part needs a convergence test */
     err = 0.0;
     for (int i = nqz; i < m->nx; ++i) {
-      const double e = fabs(s->dx[i]) / (m->newton_tol * m->nominal[i] + m->newton_rtol * fabs(s->x[i]));
+      const double e = fabs(s->dx[i]) / (s->newton_tol * m->nominal[i] + s->newton_rtol * fabs(s->x[i]));
       if (!(e <= err)) { err = e; worst = i; }
     }
     if (m->nw == 0 || err <= 1.0) return FTCAS_OK;
@@ -524,6 +540,7 @@ int ftcas_static(ftcas_instance* s, int max_iter) {
   const double c[6] = {1.0, 0.0, 0.0, 1.0, 1.0, 0.0};
   int st, worst = -1;
   s->act_valid = 0;
+  s->lu_h = 0.0;                      /* static solves factor other matrices into lu */
   memset(s->v, 0, sizeof(double) * m->nq);
   memset(s->acc, 0, sizeof(double) * (m->nq + m->nz));
   for (int it = 0; it < max_iter; ++it) {
@@ -755,12 +772,14 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   s->screening = n_far > 0;
   st = FTCAS_ERR_NEWTON;
   int exhausted = 1;
-  /* simplified Newton: factor the Jacobian on the first iteration and keep it while the corrections
-   * shrink fast; refactor when they do not (contact switching, strong non-linearity). The iterations
-   * that keep the factors evaluate residuals only. (Factors kept from an earlier step were tried: the
-   * side walls' friction elements switch between sticking and sliding from step to step, and the old
-   * Jacobian's corrections of their states grow instead of shrinking.) */
-  int fresh = 1;
+  /* simplified Newton: start from the factors of the step before (newton_reuse, same h) or factor the
+   * Jacobian on the first iteration, and keep them while the corrections shrink fast; refactor when they
+   * do not (contact switching, strong non-linearity). The iterations that keep the factors evaluate
+   * residuals only. Old factors serve because each element's equations keep their form across its mode
+   * switches (the side walls' friction sliders relax towards a held position while they stick, with the
+   * same diagonal as sliding); a step they fail is retried on fresh ones. */
+  const int stale = m->newton_reuse && s->lu_h == h;
+  int fresh = !stale;
   double prev_err = INFINITY;
   int stalled = 0;
   for (int it = 1; it <= m->newton_max_iter; ++it) {
@@ -772,6 +791,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     if ((st = assemble(s, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, s->r, jac))) { exhausted = 0; break; }
     add_inertia(s, s->acc_m, c_mass, c_cap, s->r, jac);
     if (fresh && (st = factor(s, t_a))) { exhausted = 0; break; }
+    if (fresh) s->lu_h = h;
     solve(s);
     for (int i = 0; i < nx; ++i) s->x[i] += s->dx[i];
     s->stats.newton_iterations++;
@@ -836,6 +856,10 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   s->screening = 0;
   restore(s);
   s->act_valid = 0;
+  s->lu_h = 0.0;
+  /* a step begun on old factors and failed is retried as if there had been none: it fails, halves and
+   * converges exactly where a step without reuse does */
+  if (stale) return step_once(s, h, u_next);
   s->stats.failed_steps++;
   return st;
 }
@@ -865,6 +889,7 @@ int ftcas_step(ftcas_instance* s, double h, const double* u_next) {
 int ftcas_update_modes(ftcas_instance* s, double h) {
   if (!s || !(h >= 0.0)) return FTCAS_ERR_ARG;
   s->act_valid = 0;
+  s->lu_h = 0.0;
   return update_modes(s, h);
 }
 

@@ -100,7 +100,7 @@ static ftcas_model model = {{
   {int(flat.mass_rowptr[-1])}, mass_rowptr, mass_colind, mass_to_jac,
   {{{lu.n}, {lu.nnz_a}, {lu.nnz_lu}, lu_rowptr, lu_colind, lu_diag, lu_perm, lu_a2lu}},
   {s.alpha_m!r}, {s.alpha_f!r}, {s.beta!r}, {s.gamma!r},
-  {nt.tol!r}, {nt.rtol!r}, {nt.pivot_tol!r}, {nt.max_iter}, {nt.max_halvings},
+  {nt.tol!r}, {nt.rtol!r}, {nt.pivot_tol!r}, {nt.max_iter}, {nt.max_halvings}, {int(nt.reuse_factors)},
   nominal, var_names, input_names,
   {len(flat.global_output_names)}, gout_ptr, gout_idx,
   {"&soil" if flat.ground_memory is not None else "0"}

@@ -116,6 +116,21 @@ def test_friction_element_energy_per_cycle():
     assert np.max(np.abs(force)) == pytest.approx(F, rel=0.03)
 
 
+def test_friction_element_below_its_limit_is_the_spring_alone():
+    """Deflection A sin with k A below the limit: the slider sticks where it started (held there while it
+    sticks), the force is k w at every step and a cycle dissipates nothing."""
+    k, limit = 5.0e5, 30.0
+    amplitude = 0.5 * limit / k
+    flat, res, t = _drive([("hysteresis", SidewallFriction(), {"radial_stiffness": k, "radial_force": limit,
+                                                               "relaxation_time": 1e-5})], amplitude, 2.0)
+    force = res.y[:, flat.output_index("hysteresis", "radial_force")[0]]
+    w = res.x[:, flat.var_index("belt", "w", 0)]
+    slider = res.x[:, flat.var_index("hysteresis", "radial_slider", 0)]
+    assert np.max(np.abs(slider)) < 1e-12 * amplitude
+    assert np.allclose(force, k * ARC * w, rtol=0, atol=1e-9 * limit * ARC)
+    assert np.max(np.abs(force)) == pytest.approx(k * ARC * amplitude, rel=1e-4)
+
+
 def _edited(tmp_path, key, value):
     text = (ROOT / "models" / "validation" / "ring_foundation.tir").read_text()
     lines = [f"{key} = {value}" if line.split("=")[0].strip() == key else line for line in text.splitlines()]

@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from ftcas.discretize.scheme import NewtonOptions
 from ftcas.errors import ModelError
 from ftcas.rigs.loading import RigError, footprint, load_deflection, press
 from ftcas.rigs.rolling import RollingCase, free_rolling_radius, roll, trajectory
@@ -262,3 +263,55 @@ def test_inactive_blocks_outputs_vanish_and_global_sums_skip_them():
         assert np.all(values[idle] == 0.0), name
         if name in ("force_z", "contact"):
             assert np.any(values[~idle] != 0.0), name
+
+
+def test_rolling_step_tolerance_converges_from_one_pressed_state():
+    """The step's Newton tolerance is a per-instance setting (Instance.set_newton_tolerance, C
+    ftcas_set_newton_tolerance): pressed once at the library's tolerance and rolled from that same state
+    over a cleat with slip, the hub wrench at 1e-6 agrees with the one at 1e-12 to well under a newton (the
+    benchmark's rolling tolerance; `ftcas bench tolerance` measures it on the full sets), for fewer
+    iterations; 1e-8 agrees closer still. Keeping LU factors from step to step (NewtonOptions.reuse_factors,
+    the default) factors a fraction as often and lands on the same forces as factoring every step.
+    Out-of-range tolerances are clear errors."""
+    from ftcas.errors import SimulationError
+    tire = Tire(Tire.from_file(PASSENGER, segments=60, shapes=3, blocks=24, strips=8).params,
+                name="tolerance_roll", road=Cleat(x0=0.6, height_m=0.01, width=0.02))
+    point = load_deflection(tire, [LOAD])[0]
+    height = tire.unloaded_radius - point.deflection_m
+    n, h = 400, 2.5e-4
+    U = trajectory(tire, RollingCase(10.0, alpha_deg=2.0, load=LOAD), height,
+                   tire.unloaded_radius - point.deflection_m / 3, n, h)
+    inst = press(tire, point.deflection_m, increments=10)
+    pressed = (inst.time, inst.x, inst.v, inst.modes, inst.inputs)
+    wrench = [f"hub_{k}_{a}" for k in ("force", "moment") for a in "xyz"]
+    runs = {}
+    for tol in (1e-12, 1e-8, 1e-6):
+        t, x, v, modes, u = pressed
+        inst.reset(t=t, x=x, v=v, modes=modes, u=u)
+        inst.initialize()
+        inst.set_newton_tolerance(tol)
+        before = inst.stats()
+        res = inst.simulate(n, h, u=U, record_x=False, record_outputs=wrench)
+        runs[tol] = (np.column_stack([res.output(w) for w in wrench]),
+                     inst.stats()["newton_iterations"] - before["newton_iterations"],
+                     inst.stats()["factorizations"] - before["factorizations"])
+    ref, iterations, factorizations = runs[1e-12]
+    assert np.ptp(ref[:, 2]) > 200.0                      # the cleat was met: F_z swings by hundreds of N
+    diff = {tol: np.abs(w - ref).max() for tol, (w, _, _) in runs.items()}
+    assert 0.0 < diff[1e-6] < 0.5, diff                  # a different solve, the same forces
+    assert diff[1e-8] < 1e-3 and diff[1e-8] <= diff[1e-6], diff
+    assert runs[1e-6][1] < 0.75 * iterations
+    # the same run factoring every step
+    fresh = Tire(tire.params, name=tire.name, road=tire.road, newton=NewtonOptions(reuse_factors=False))
+    inst_fresh = fresh.compiled.instance()
+    t, x, v, modes, u = pressed
+    inst_fresh.reset(t=t, x=x, v=v, modes=modes, u=u)
+    inst_fresh.initialize()
+    inst_fresh.set_newton_tolerance(1e-12)
+    before = inst_fresh.stats()["factorizations"]
+    res = inst_fresh.simulate(n, h, u=U, record_x=False, record_outputs=wrench)
+    assert np.abs(np.column_stack([res.output(w) for w in wrench]) - ref).max() < 1e-6
+    assert factorizations < 0.5 * (inst_fresh.stats()["factorizations"] - before)
+    for bad in ((0.0, 0.0), (1.0, 0.0), (float("nan"), 0.0), (1e-6, -1.0)):
+        with pytest.raises(SimulationError, match="Newton tolerance"):
+            inst.set_newton_tolerance(*bad)

@@ -1,10 +1,11 @@
-"""``ftcas bench compile|step|belt|thermal``: figures of the code-generation pipeline (no pass/fail).
+"""``ftcas bench [compile|step|belt|thermal|tolerance|mpc]``: figures of the code-generation pipeline (no pass/fail).
 
 ``compile`` and ``step`` measure the ring of masses in ``models/examples/ring_of_masses.py``, the
 prototype of the belt: one kernel per element type, so the generated C should not grow with the
 segment count. ``belt`` measures a tire (``.tir``): the compiled residual + Jacobian assembly and
 the implicit step on a rim spinning at 60 km/h. ``thermal`` measures what the operating conditions and
-the thermal and wear models cost per step (:func:`ftcas.rigs.thermal.cost_figures`).
+the thermal and wear models cost per step (:func:`ftcas.rigs.thermal.cost_figures`). ``tolerance`` measures
+what the rolling step's Newton tolerance buys: cost against the hub forces' difference to the tightest one.
 """
 from __future__ import annotations
 
@@ -34,9 +35,23 @@ def register(subparsers) -> None:
     p.add_argument("--duration", type=float, default=1.0, metavar="S",
                    help="simulated seconds of the tire benchmark (default 1)")
     p.add_argument("--newton-tol", type=float, default=None, metavar="TOL",
-                   help="Newton tolerance of both sets, in each unknown's nominal (default 1e-10, the library's; "
-                        "looser is cheaper and less accurate, see the README)")
+                   help="Newton tolerance of both sets' rolling, in each unknown's nominal (default 1e-6; the "
+                        "press before it uses the library's 1e-10; see 'ftcas bench tolerance' for what it buys)")
     p.set_defaults(run=run_tire)
+
+    tl = sub.add_parser("tolerance", help="cost and hub-force error of the rolling step's Newton tolerance",
+                        description="The real-time benchmark's scenario (default tire, 60 km/h, 4 kN, 10 x 20 mm "
+                                    "cleat) in one numerics set, pressed once with the library's tolerance, then "
+                                    "rolled from that same state at each Newton tolerance: us per step, Newton "
+                                    "iterations and LU factorisations per step, and the largest difference of the "
+                                    "hub forces and moments against the tightest tolerance.")
+    tl.add_argument("--set", dest="numerics", choices=("rt", "standard"), default="rt",
+                    help="numerics set (default rt)")
+    tl.add_argument("--tolerances", type=_tolerance_list, default=None, metavar="TOL,TOL,...",
+                    help="Newton tolerances, each in (0, 1) (default 1e-12,1e-10,1e-8,1e-7,1e-6,1e-5)")
+    tl.add_argument("--duration", type=float, default=1.0, metavar="S", help="simulated seconds (default 1)")
+    add_json_flag(tl)
+    tl.set_defaults(run=run_tolerance)
 
     c = sub.add_parser("compile", help="flatten, C generation and compile time versus the segment count",
                        description="Flatten, C generation and compile time (cache bypassed: a fresh FTCAS_CACHE) "
@@ -104,6 +119,16 @@ def register(subparsers) -> None:
     m.add_argument("--solves", type=positive_int, default=200, metavar="N", help="solves timed (default 200)")
     add_json_flag(m)
     m.set_defaults(run=run_mpc)
+
+
+def _tolerance_list(text: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers such as 1e-10,1e-6, got {text!r}")
+    if len(values) < 2 or not all(0.0 < v < 1.0 for v in values):
+        raise argparse.ArgumentTypeError(f"expected two or more tolerances in (0, 1), got {text!r}")
+    return values
 
 
 @contextmanager
@@ -320,8 +345,9 @@ def run_tire(args: argparse.Namespace) -> int:
     from ..rigs.benchmark import benchmark
     from .cmd_modes import DEFAULT_TIRE
 
+    from ..rigs.benchmark import STEP_TOL
     from .common import UserError, newton_options
-    tol = newton_options(args.newton_tol).tol
+    tol = STEP_TOL if args.newton_tol is None else newton_options(args.newton_tol).tol
     if not (args.duration > 0.0):
         raise UserError(f"--duration must be positive, got {args.duration}", hint="e.g. --duration 0.5")
     err = stderr_console()
@@ -337,7 +363,7 @@ def run_tire(args: argparse.Namespace) -> int:
     from rich.table import Table
     con = stdout_console()
     table = Table(title=f"ftcas bench: default tire, 60 km/h, 4 kN, 10 x 20 mm cleat, one thread, hub wrench out, "
-                        f"Newton tolerance {tol:g}", title_justify="left")
+                        f"Newton tolerance {tol:g} (press {result['scenario']['press_tol']:g})", title_justify="left")
     for col in ("set", "segments", "shapes", "blocks", "h (ms)", "unknowns", "us / step", "Newton / step", "LU / step",
                 "RTF", "target RTF"):
         table.add_column(col, justify="right")
@@ -355,6 +381,40 @@ def run_tire(args: argparse.Namespace) -> int:
     con.print(scale)
     con.print(f"log-log slopes: segments {result['slopes']['segments']:.2f}, blocks {result['slopes']['blocks']:.2f} "
               f"(target <= 1.1)")
+    return 0
+
+
+def run_tolerance(args: argparse.Namespace) -> int:
+    """ftcas bench tolerance: what the rolling step's Newton tolerance costs and buys."""
+    from ..rigs.benchmark import TOLERANCES, tolerance_study
+    from .cmd_modes import DEFAULT_TIRE
+
+    from .common import UserError
+    if not (args.duration > 0.0):
+        raise UserError(f"--duration must be positive, got {args.duration}", hint="e.g. --duration 0.5")
+    tolerances = args.tolerances or list(TOLERANCES)
+    err = stderr_console()
+    with err.status(f"tolerance study: pressing the {args.numerics} set...") as status:
+        out = tolerance_study(DEFAULT_TIRE, args.numerics, tolerances, args.duration,
+                              progress=lambda what: status.update(f"tolerance study: rolled at {what} ..."))
+    out["machine"] = _machine()
+    if args.json:
+        print_json(out)
+        return 0
+    from rich.table import Table
+    table = Table(title=f"ftcas bench tolerance: {args.numerics} set ({out['segments']} segments, {out['shapes']} "
+                        f"shapes, {out['blocks']} blocks, h = {1e3 * out['h']:g} ms), {out['duration_s']:g} s over the "
+                        f"cleat from one state pressed at {out['press_tol']:g}", title_justify="left")
+    for col in ("Newton tol", "us / step", "Newton / step", "LU / step", "halvings",
+                f"max |dF| vs {out['reference_tol']:g} (N)", "max |dM| (N m)"):
+        table.add_column(col, justify="right")
+    for r in out["rows"]:
+        table.add_row(f"{r['newton_tol']:g}", f"{r['us_per_step']:.0f}", f"{r['newton_per_step']:.2f}",
+                      f"{r['factorizations_per_step']:.2f}", str(r["halvings"]), f"{r['max_force_diff_n']:.2e}",
+                      f"{r['max_moment_diff_nm']:.2e}")
+    con = stdout_console()
+    con.print(table)
+    con.print("  differences are of the hub forces / moments at every step, the largest of the three axes", style="dim")
     return 0
 
 

@@ -20,11 +20,15 @@ CONFIGS = {
     "standard": {"segments": 80, "shapes": 7, "blocks": 40, "strips": 8, "h": 2e-4},
     "rt": {"segments": 60, "shapes": 3, "blocks": 15, "strips": 5, "h": 2.5e-4},
 }
-# Newton's tolerance of the sets, in each unknown's nominal (1 mm for the belt's dofs): the library's default.
-# Looser ones are cheaper (rt: 1e-6 some 10 % per step) but not free: the stick / slide decisions of the blocks
-# then differ, and over the cleat the hub force F_z strays from the run at h / 4 by rms 10 N instead of 4.7 N
-# (standard set; README)
-NEWTON_TOL = NewtonOptions().tol
+# The tire is pressed onto the road with the library's Newton tolerance (1e-10 of each unknown's nominal, 1 mm
+# for the belt's dofs) and rolls with STEP_TOL, as a host settles tight and steps looser. From the same
+# pressed state, rolling at 1e-6 moves the hub forces by at most 2e-4 N (rt) and 0.08 N (standard) against
+# rolling at 1e-12 (`ftcas bench tolerance`; README). (The press itself must stay tight: the side walls'
+# friction sliders stick wherever its iterations leave them, and a looser press shifts F_z by 5-20 N for
+# the whole run, which is what once looked like the rolling tolerance's error.)
+STEP_TOL = 1e-6
+PRESS_TOL = NewtonOptions().tol
+TOLERANCES = (1e-12, 1e-10, 1e-8, 1e-7, 1e-6, 1e-5)
 SPEED, LOAD = 60 / 3.6, 4000.0
 HUB_WRENCH = tuple(f"hub_{kind}_{axis}" for kind in ("force", "moment") for axis in "xyz")
 
@@ -48,32 +52,87 @@ class BenchResult:
     peak_fz_n: float
 
 
-def run_config(path: str | Path, name: str, segments: int, shapes: int, blocks: int, strips: int, h: float,
-               duration: float = 1.0, newton_tol: float = NEWTON_TOL) -> BenchResult:
+@dataclass
+class Rolling:
+    """A pressed tire ready to roll over the cleat: the instance, its pressed state and the rim inputs."""
+    name: str
+    tire: Tire
+    inst: object
+    pressed: tuple
+    inputs: np.ndarray
+    h: float
+
+    def roll(self, newton_tol: float):
+        """Roll from the pressed state with ``newton_tol``: (hub wrench result, wall seconds, stats delta)."""
+        inst = self.inst
+        t, x, v, modes, u = self.pressed
+        inst.reset(t=t, x=x, v=v, modes=modes, u=u)
+        inst.initialize()
+        inst.set_newton_tolerance(newton_tol)
+        before = inst.stats()
+        start = time.perf_counter()
+        # what a vehicle model reads from its tire every step: the hub wrench (the contact-patch outputs of
+        # every block, energies and the like are left out, as the C API's ftcas_tire_hub_wrench leaves them)
+        res = inst.simulate(len(self.inputs), self.h, u=self.inputs, record_x=False, record_outputs=list(HUB_WRENCH))
+        wall = time.perf_counter() - start
+        after = inst.stats()
+        return res, wall, {k: after[k] - before[k] for k in ("steps", "newton_iterations", "factorizations", "halvings")}
+
+
+def prepare(path: str | Path, name: str, segments: int, shapes: int, blocks: int, strips: int, h: float,
+            duration: float = 1.0) -> Rolling:
+    """The set's tire pressed to LOAD (tight tolerance) and the rim's path at SPEED over the cleat."""
     base = Tire.from_file(path, segments=segments, shapes=shapes, blocks=blocks, strips=strips)
     cleat_x = 0.5 * SPEED * duration                       # met half way
     tire = Tire(base.params, name=f"bench_{name}_{segments}_{shapes}_{blocks}",
                 road=Cleat(x0=cleat_x, height_m=0.01, width=0.02),
-                newton=NewtonOptions(tol=newton_tol, rtol=newton_tol))
+                newton=NewtonOptions(tol=PRESS_TOL, rtol=PRESS_TOL))
     point = load_deflection(tire, [LOAD])[0]
     height = tire.unloaded_radius - point.deflection_m
     inst = press(tire, point.deflection_m, increments=10)
     inst.initialize()
     n = int(round(duration / h))
     U = trajectory(tire, RollingCase(SPEED, load=LOAD), height, tire.unloaded_radius - point.deflection_m / 3, n, h)
-    before = inst.stats()
-    start = time.perf_counter()
-    # what a vehicle model reads from its tire every step: the hub wrench (the contact-patch outputs of
-    # every block, energies and the like are left out, as the C API's ftcas_tire_hub_wrench leaves them)
-    res = inst.simulate(n, h, u=U, record_x=False, record_outputs=list(HUB_WRENCH))
-    wall = time.perf_counter() - start
-    stats = inst.stats()
-    steps = stats["steps"] - before["steps"]
-    newton = stats["newton_iterations"] - before["newton_iterations"]
+    return Rolling(name, tire, inst, (inst.time, inst.x, inst.v, inst.modes, inst.inputs), U, h)
+
+
+def run_config(path: str | Path, name: str, segments: int, shapes: int, blocks: int, strips: int, h: float,
+               duration: float = 1.0, newton_tol: float = STEP_TOL) -> BenchResult:
+    case = prepare(path, name, segments, shapes, blocks, strips, h, duration)
+    res, wall, d = case.roll(newton_tol)
+    n = len(case.inputs)
     fz = res.output("hub_force_z")
-    return BenchResult(name, segments, shapes, blocks, h, newton_tol, n, tire.flat.nx, wall, wall / (n * h), 1e6 * wall / n,
-                       newton / max(steps, 1), (stats["factorizations"] - before["factorizations"]) / max(steps, 1),
-                       stats["halvings"] - before["halvings"], float(fz.max() - fz[0]))
+    return BenchResult(name, segments, shapes, blocks, h, newton_tol, n, case.tire.flat.nx, wall, wall / (n * h),
+                       1e6 * wall / n, d["newton_iterations"] / max(d["steps"], 1),
+                       d["factorizations"] / max(d["steps"], 1), d["halvings"], float(fz.max() - fz[0]))
+
+
+def tolerance_study(path: str | Path, name: str = "rt", tolerances=TOLERANCES, duration: float = 1.0,
+                    progress=None) -> dict:
+    """Accuracy per microsecond of the rolling step's Newton tolerance: the set rolled over the cleat from one
+    pressed state at each tolerance; cost, and the largest hub force and moment differences against the
+    tightest tolerance."""
+    c = CONFIGS[name]
+    case = prepare(path, name, duration=duration, **c)
+    runs = []
+    for tol in sorted(tolerances):
+        res, wall, d = case.roll(tol)
+        runs.append((tol, res, wall, d))
+        if progress:
+            progress(f"{tol:g}")
+    ref = runs[0][1]
+    rows = []
+    for tol, res, wall, d in runs:
+        steps = max(d["steps"], 1)
+        force = max(float(np.max(np.abs(res.output(f"hub_force_{a}") - ref.output(f"hub_force_{a}")))) for a in "xyz")
+        moment = max(float(np.max(np.abs(res.output(f"hub_moment_{a}") - ref.output(f"hub_moment_{a}"))))
+                     for a in "xyz")
+        rows.append({"newton_tol": tol, "us_per_step": 1e6 * wall / len(case.inputs),
+                     "newton_per_step": d["newton_iterations"] / steps,
+                     "factorizations_per_step": d["factorizations"] / steps, "halvings": d["halvings"],
+                     "max_force_diff_n": force, "max_moment_diff_nm": moment})
+    return {"set": name, **c, "duration_s": duration, "reference_tol": runs[0][0], "press_tol": PRESS_TOL,
+            "rows": rows}
 
 
 def slope(xs, ys) -> float:
@@ -82,7 +141,7 @@ def slope(xs, ys) -> float:
 
 
 def benchmark(path: str | Path, duration: float = 1.0, scaling_duration: float = 0.2, progress=None,
-              newton_tol: float = NEWTON_TOL) -> dict:
+              newton_tol: float = STEP_TOL) -> dict:
     configs = []
     for name, c in CONFIGS.items():
         configs.append(run_config(path, name, duration=duration, newton_tol=newton_tol, **c))
@@ -105,7 +164,7 @@ def benchmark(path: str | Path, duration: float = 1.0, scaling_duration: float =
     blk = [r for r in scaling if r.name == "blocks"]
     return {
         "scenario": {"model": str(path), "speed_mps": SPEED, "load_n": LOAD, "cleat_mm": [10, 20],
-                     "duration_s": duration, "threads": 1, "newton_tol": newton_tol,
+                     "duration_s": duration, "threads": 1, "newton_tol": newton_tol, "press_tol": PRESS_TOL,
                      "outputs": list(HUB_WRENCH)},
         "configs": [asdict(r) for r in configs],
         "scaling": [asdict(r) for r in scaling],

@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 4
+ABI_VERSION = 5
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -64,7 +64,7 @@ class ModelStruct(C.Structure):
                 ("lu", LUPatternStruct),
                 ("alpha_m", C.c_double), ("alpha_f", C.c_double), ("beta", C.c_double), ("gamma", C.c_double),
                 ("newton_tol", C.c_double), ("newton_rtol", C.c_double), ("pivot_tol", C.c_double),
-                ("newton_max_iter", C.c_int), ("max_halvings", C.c_int),
+                ("newton_max_iter", C.c_int), ("max_halvings", C.c_int), ("newton_reuse", C.c_int),
                 ("nominal", _d), ("var_names", C.POINTER(C.c_char_p)), ("input_names", C.POINTER(C.c_char_p)),
                 ("ngout", C.c_int), ("gout_ptr", _i), ("gout_idx", _i), ("soil", C.POINTER(SoilModelStruct))]
 
@@ -100,6 +100,7 @@ def _load(path: str) -> C.CDLL:
     lib.ftcas_simulate.argtypes = [C.c_void_p, C.c_int, C.c_double, _d, _d, _d, _d]
     lib.ftcas_outputs.argtypes = [C.c_void_p, _d, _d]
     lib.ftcas_select_outputs.argtypes = [C.c_void_p, C.c_char_p]
+    lib.ftcas_set_newton_tolerance.argtypes = [C.c_void_p, C.c_double, C.c_double]
     lib.ftcas_eval.argtypes = [C.c_void_p, _d, _d, _d, _d, _d, C.c_double, _d, _d, _d]
     lib.ftcas_mass_values.argtypes = [C.c_void_p, _d]
     lib.ftcas_message.restype = C.c_char_p
@@ -167,6 +168,7 @@ class CompiledModel:
         m.alpha_m, m.alpha_f, m.beta, m.gamma = s.alpha_m, s.alpha_f, s.beta, s.gamma
         m.newton_tol, m.newton_rtol, m.pivot_tol = nt.tol, nt.rtol, nt.pivot_tol
         m.newton_max_iter, m.max_halvings = nt.max_iter, nt.max_halvings
+        m.newton_reuse = int(nt.reuse_factors)
         m.nominal = _dp(hold(np.ascontiguousarray(f.nominal, dtype=float)))
         names = hold([n.encode() for n in f.var_names])
         m.var_names = hold((C.c_char_p * max(len(names), 1))(*names))
@@ -298,6 +300,12 @@ class Instance:
     def update_modes(self, h: float = 0.0) -> None:
         """Re-evaluate modes and element history (tread tips) at the current state."""
         self._check(self.lib.ftcas_update_modes(self._ptr, h), "mode update")
+
+    def set_newton_tolerance(self, tol: float, rtol: float | None = None) -> None:
+        """This instance's Newton convergence test from now on (``rtol`` defaults to ``tol``); the model's
+        NewtonOptions until set. Lets a run solve its initial state tight and step looser."""
+        self._check(self.lib.ftcas_set_newton_tolerance(self._ptr, tol, tol if rtol is None else rtol),
+                    "Newton tolerance")
 
     def step(self, h: float, u=None) -> None:
         u = None if u is None else np.ascontiguousarray(u, dtype=float)

@@ -358,6 +358,10 @@ class SidewallFriction(BeltComponent):
     The slider position is a state; its mode is 0 (stick) or +-1 (sliding in that direction). Sliding
     relaxes the spring force onto the limit within ``relaxation_time``; the mode switches after each
     step: stick -> slide when |F| > limit, slide -> stick when the force falls back below it.
+    Sticking, the slider relaxes within the same time towards where the last step left it (a mode): it
+    stays there, and its equation has the same form in both modes, so that the step's Jacobian stays
+    a good iteration matrix across the switches (the solver keeps LU factors from step to step). In
+    static solves, and before the first step has set that position, a sticking slider's rate is zero.
     Option ``smooth=True``: no modes, a smooth creep law instead (for optimisation only).
     """
 
@@ -381,9 +385,15 @@ class SidewallFriction(BeltComponent):
                 power = power + f * over / (ca.fmax(k, 1e-30) * relax)
             else:
                 mode = e.mode(f"{name}_sliding", 0.0)
+                held = e.mode(f"{name}_held", 0.0)
+                hold_on = e.mode(f"{name}_held_valid", 0.0)
                 # sliding: the slider follows so that the force relaxes to mode * limit
                 target = delta - mode * limit / ca.fmax(k, 1e-30)
-                slide = ca.if_else(mode == 0, 0.0, (target - s.value) / relax)
+                hold = ca.logic_and(hold_on > 0.5, e.step_size > 0)   # a step, with a held position
+                slide = ca.if_else(mode == 0, ca.if_else(hold, (held - s.value) / relax, 0.0),
+                                   (target - s.value) / relax)
+                e.update(held, s.value)
+                e.update(hold_on, 1.0)
                 e.der(s, slide)
                 power = power + f * slide                      # slider force times its rate
                 e.update(mode, ca.if_else(mode == 0,
