@@ -11,7 +11,8 @@ RING = ROOT / "models" / "examples" / "ring_of_masses.py"
 
 
 @pytest.mark.parametrize("args", [["--help"], ["inspect", "--help"], ["bench", "--help"],
-                                  ["bench", "compile", "--help"], ["bench", "step", "--help"], ["demo", "--help"]])
+                                  ["bench", "compile", "--help"], ["bench", "step", "--help"],
+                                  ["bench", "tolerance", "--help"], ["demo", "--help"]])
 def test_help_exits_0(args):
     proc = ftcas(*args)
     assert proc.returncode == 0, proc.stderr
@@ -123,6 +124,11 @@ def test_bad_bench_counts():
     assert_user_error(ftcas("bench", "step", "--counts", "60,x"))
     assert_user_error(ftcas("bench", "--newton-tol", "0"))
     assert_user_error(ftcas("bench", "--duration", "-1"))
+    assert_user_error(ftcas("bench", "tolerance", "--tolerances", "1e-6"))         # one is no comparison
+    assert_user_error(ftcas("bench", "tolerance", "--tolerances", "1e-6,2"))
+    assert_user_error(ftcas("bench", "tolerance", "--tolerances", "1e-6,x"))
+    assert_user_error(ftcas("bench", "tolerance", "--duration", "0"))
+    assert_user_error(ftcas("bench", "tolerance", "--set", "fast"))
 
 
 def test_demo_mechanism_smoke(tmp_path):

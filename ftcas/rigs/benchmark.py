@@ -22,8 +22,9 @@ CONFIGS = {
 }
 # The tire is pressed onto the road with the library's Newton tolerance (1e-10 of each unknown's nominal, 1 mm
 # for the belt's dofs) and rolls with STEP_TOL, as a host settles tight and steps looser. From the same
-# pressed state, rolling at 1e-6 moves the hub forces by at most 2e-4 N (rt) and 0.08 N (standard) against
-# rolling at 1e-12 (`ftcas bench tolerance`; README). (The press itself must stay tight: the side walls'
+# pressed state, rolling at 1e-6 moves the hub forces by at most 0.03 N (rt) and 1.9 N (standard: a block's
+# stick / slide decision) against rolling at 1e-12 (`ftcas bench tolerance`; README), far below what the step
+# size itself moves them (36 N at the cleat against h / 4). (The press itself must stay tight: the side walls'
 # friction sliders stick wherever its iterations leave them, and a looser press shifts F_z by 5-20 N for
 # the whole run, which is what once looked like the rolling tolerance's error.)
 STEP_TOL = 1e-6
@@ -50,6 +51,7 @@ class BenchResult:
     factorizations_per_step: float
     halvings: int
     peak_fz_n: float
+    repeats: int = 1
 
 
 @dataclass
@@ -97,14 +99,18 @@ def prepare(path: str | Path, name: str, segments: int, shapes: int, blocks: int
 
 
 def run_config(path: str | Path, name: str, segments: int, shapes: int, blocks: int, strips: int, h: float,
-               duration: float = 1.0, newton_tol: float = STEP_TOL) -> BenchResult:
+               duration: float = 1.0, newton_tol: float = STEP_TOL, repeats: int = 1) -> BenchResult:
+    """The set rolled ``repeats`` times from its pressed state (the same steps each time): the fastest run's
+    wall time, which a busy or shared machine stretches least."""
     case = prepare(path, name, segments, shapes, blocks, strips, h, duration)
     res, wall, d = case.roll(newton_tol)
+    for _ in range(repeats - 1):
+        wall = min(wall, case.roll(newton_tol)[1])
     n = len(case.inputs)
     fz = res.output("hub_force_z")
     return BenchResult(name, segments, shapes, blocks, h, newton_tol, n, case.tire.flat.nx, wall, wall / (n * h),
                        1e6 * wall / n, d["newton_iterations"] / max(d["steps"], 1),
-                       d["factorizations"] / max(d["steps"], 1), d["halvings"], float(fz.max() - fz[0]))
+                       d["factorizations"] / max(d["steps"], 1), d["halvings"], float(fz.max() - fz[0]), repeats)
 
 
 def tolerance_study(path: str | Path, name: str = "rt", tolerances=TOLERANCES, duration: float = 1.0,
@@ -144,20 +150,20 @@ def benchmark(path: str | Path, duration: float = 1.0, scaling_duration: float =
               newton_tol: float = STEP_TOL) -> dict:
     configs = []
     for name, c in CONFIGS.items():
-        configs.append(run_config(path, name, duration=duration, newton_tol=newton_tol, **c))
+        configs.append(run_config(path, name, duration=duration, newton_tol=newton_tol, repeats=2, **c))
         if progress:
             progress(name)
     scaling = []
     rt = CONFIGS["rt"]
     for segments in (60, 120, 240):
         scaling.append(run_config(path, "segments", segments, rt["shapes"], rt["blocks"], rt["strips"], rt["h"],
-                                  scaling_duration, newton_tol))
+                                  scaling_duration, newton_tol, repeats=3))
         if progress:
             progress(f"{segments} segments")
     for blocks in (15, 40, 80):
         strips = 5 if blocks % 5 == 0 else 4
         scaling.append(run_config(path, "blocks", rt["segments"], rt["shapes"], blocks, strips, rt["h"],
-                                  scaling_duration, newton_tol))
+                                  scaling_duration, newton_tol, repeats=3))
         if progress:
             progress(f"{blocks} blocks")
     seg = [r for r in scaling if r.name == "segments"]
