@@ -218,6 +218,9 @@ API (ftcas_tire.h; the generic runtime is ftcas_runtime.h, the model data ftcas_
   void ftcas_tire_hub_wrench(t, force[3], moment[3])   evaluates only the elements that feed it
   int  ftcas_tire_output(t, name, &value)    any global output (evaluates them all): {outputs}
   const char* ftcas_tire_message(t)   double ftcas_tire_time(t)
+  ftcas_set_newton_tolerance(ftcas_tire_instance(t), tol, rtol)   the step's Newton tolerance (in each
+                                  unknown's nominal; built in: {tol:g}): settle tight, then step looser,
+                                  e.g. 1e-6 (ftcas's README: what it costs and moves)
 Only ftcas_tire_create allocates; there is no global state: instances are independent.
 
 Frames and units: SI (m, s, N, Nm, Pa, K, rad). Global frame: z up, flat road at z = 0.
@@ -271,7 +274,7 @@ def project_sources(tire, road_spec: str = "flat") -> dict[str, str]:
         road=road_spec, nx=flat.nx, nu=flat.nu, ngout=len(flat.global_output_names),
         outputs=", ".join(flat.global_output_names),
         inputs=", ".join(n for n in flat.input_names if not n.startswith("rim_")), height=tire.unloaded_radius - 0.02,
-        r0=tire.unloaded_radius, rim=tire.params.rim_radius, p=tire.params.inflation_pressure)
+        r0=tire.unloaded_radius, rim=tire.params.rim_radius, p=tire.params.inflation_pressure, tol=flat.newton.tol)
     return files
 
 
