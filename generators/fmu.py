@@ -21,7 +21,8 @@ Variables (value references in ``ftcas_fmu_core.h``):
   instantiation and after a reset;
 * parameters: ``internal_step`` (s; each communication step is split into equal steps no longer
   than this), ``settle_at_start`` (static equilibrium at the start pose when initialization ends),
-  ``road`` (0 = the road compiled in at export; there is no other).
+  ``road`` (0 = the road compiled in at export; there is no other), ``newton_tolerance`` (the steps'
+  Newton tolerance, in each unknown's nominal; settling keeps the one built in).
 """
 from __future__ import annotations
 
@@ -76,7 +77,7 @@ OUTPUTS = {
 UNITS = {"m": {"m": 1}, "m/s": {"m": 1, "s": -1}, "rad/s": {"rad": 1, "s": -1}, "Pa": {"kg": 1, "m": -1, "s": -2},
          "K": {"K": 1}, "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2}, "s": {"s": 1}}
 
-VR_IN0, VR_OUT0, VR_INTERNAL_STEP, VR_SETTLE, VR_ROAD = 1, 101, 201, 202, 203
+VR_IN0, VR_OUT0, VR_INTERNAL_STEP, VR_SETTLE, VR_ROAD, VR_NEWTON_TOL = 1, 101, 201, 202, 203, 204
 
 
 class FmuExportError(ValueError):
@@ -196,6 +197,10 @@ def model_description(tire, fmi_version: int, model_identifier: str, guid: str, 
                       "static equilibrium at the start pose (inputs at the start, velocities at rest) at the end of "
                       "initialization; false: start from the unloaded, undeformed state", "exact"))
     variables.append((VR_ROAD, "road", "parameter", "fixed", "Integer", "0", None, road_doc, "exact"))
+    variables.append((VR_NEWTON_TOL, "newton_tolerance", "parameter", "fixed", "Real", repr(tire.flat.newton.tol), None,
+                      "Newton tolerance of the steps, in each unknown's nominal (1 mm for the belt's dofs), in (0, 1); "
+                      "settling keeps the one built in. Looser is cheaper: 1e-6 moves the hub forces by well under "
+                      "a newton on a passenger tire (ftcas bench tolerance)", "exact"))
 
     output_index = []
     for index, (vr, name, causality, variability, typ, start, unit, d, initial) in enumerate(variables, start=1):

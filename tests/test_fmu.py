@@ -62,6 +62,7 @@ def test_fmu_validates_and_has_its_parts(fmus, version):
     assert float(names["internal_step"].start) == 2e-4
     assert names["settle_at_start"].causality == "parameter"
     assert names["road"].causality == "parameter"
+    assert names["newton_tolerance"].causality == "parameter" and float(names["newton_tolerance"].start) == 1e-10
     platform = "linux64" if version == 2 else "x86_64-linux"
     files = zipfile.ZipFile(path).namelist()
     assert f"binaries/{platform}/{md.coSimulation.modelIdentifier}.so" in files
@@ -98,6 +99,23 @@ def _rolling_input(tire, speed=5.0, duration=0.1, ramp=0.03):
     sig["rim_rot_11"], sig["rim_rot_13"] = np.cos(phi), np.sin(phi)
     sig["rim_rot_31"], sig["rim_rot_33"] = -np.sin(phi), np.cos(phi)
     return sig
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_newton_tolerance_parameter(tire, fmus, version):
+    """Settled with the tolerance built in, stepping at 1e-6 lands on the same standing load; a tolerance
+    out of (0, 1) is an error status at initialization, never a crash."""
+    start = {"rim_pos_z": tire.unloaded_radius - DEFLECTION}
+    loose = fmpy.simulate_fmu(str(fmus[version]), start_values={**start, "newton_tolerance": 1e-6}, stop_time=0.02,
+                              output_interval=0.005, output=["force_z"])
+    tight = fmpy.simulate_fmu(str(fmus[version]), start_values=start, stop_time=0.02, output_interval=0.005,
+                              output=["force_z"])
+    assert loose["force_z"][-1] == pytest.approx(tight["force_z"][-1], rel=1e-6)
+    messages = []
+    with pytest.raises(Exception, match="status 3"):
+        fmpy.simulate_fmu(str(fmus[version]), start_values={**start, "newton_tolerance": 2.0}, stop_time=0.01,
+                          output_interval=0.005, validate=False, logger=lambda *a: messages.append(str(a[-1])))
+    assert any("newton_tolerance must lie in (0, 1), got 2" in m for m in messages), messages
 
 
 @pytest.mark.parametrize("version", VERSIONS)

@@ -8,6 +8,7 @@
  *   201            internal_step (s): largest step of the implicit integrator inside a communication step
  *   202            settle_at_start (Boolean): static equilibrium at the start pose at the end of initialization
  *   203            road (Integer): 0 = the road compiled in at export
+ *   204            newton_tolerance: the steps' Newton tolerance (settling keeps the one built in)
  *
  * All memory is allocated in fmu_core_new; fmu_core_step and the getters and setters allocate nothing.
  */
@@ -28,6 +29,7 @@
 #define FMU_VR_INTERNAL_STEP 201
 #define FMU_VR_SETTLE 202
 #define FMU_VR_ROAD 203
+#define FMU_VR_NEWTON_TOL 204
 
 #define FMU_OK 0
 #define FMU_WARNING 1
@@ -54,7 +56,7 @@ typedef struct {
   int pos_z;                       /* model index of rim_pos_z */
   double out[FTCAS_FMU_NOUT];
   double *u_prev, *u_next, *u_sub, *u_a, *v0, *g;
-  double t, internal_step;
+  double t, internal_step, newton_tol;
   int settle, road, initialized, failed;
   fmu_log_fn log;
   void* owner;
@@ -79,6 +81,7 @@ static void fmu_logf(fmu_core* c, int status, const char* category, const char* 
 static void fmu_core_defaults(fmu_core* c) {
   for (int i = 0; i < FTCAS_FMU_NIN; ++i) c->in[i] = c->in_prev[i] = fmu_in_start[i];
   c->internal_step = FTCAS_FMU_INTERNAL_STEP;
+  c->newton_tol = c->m->newton_tol;
   c->settle = 1;
   c->road = 0;
   c->t = 0.0;
@@ -198,6 +201,14 @@ static int fmu_core_initialize(fmu_core* c) {
              c->road, FTCAS_FMU_ROAD);
     return FMU_ERROR;
   }
+  if (!(c->newton_tol > 0.0 && c->newton_tol < 1.0)) {
+    fmu_logf(c, FMU_ERROR, "logStatusError", "newton_tolerance must lie in (0, 1), got %g (built in: %g)",
+             c->newton_tol, c->m->newton_tol);
+    return FMU_ERROR;
+  }
+  /* settle with the tolerance built in (a reset instance may still have the last run's) */
+  if ((st = ftcas_set_newton_tolerance(c->s, c->m->newton_tol, c->m->newton_rtol)))
+    return fmu_fail(c, st, "Newton tolerance");
   fmu_build_u(c, c->in, NULL, c->u_next);
   if (c->settle) {
     /* start: the default pose (upright, unloaded, at rest) lifted clear of the road */
@@ -234,6 +245,8 @@ static int fmu_core_initialize(fmu_core* c) {
     if ((st = ftcas_update_modes(c->s, 0.0))) return fmu_fail(c, st, "mode update");
   }
   if ((st = ftcas_initialize(c->s))) return fmu_fail(c, st, "initialization");
+  if ((st = ftcas_set_newton_tolerance(c->s, c->newton_tol, c->newton_tol)))
+    return fmu_fail(c, st, "Newton tolerance");
   memcpy(c->u_prev, c->u_next, sizeof(double) * c->nu);
   memcpy(c->in_prev, c->in, sizeof c->in);
   c->initialized = 1;
@@ -288,12 +301,14 @@ static int fmu_get_real(const fmu_core* c, unsigned vr, double* value) {
   if (vr >= FMU_VR_IN0 && vr < FMU_VR_IN0 + FTCAS_FMU_NIN) { *value = c->in[vr - FMU_VR_IN0]; return 0; }
   if (vr >= FMU_VR_OUT0 && vr < FMU_VR_OUT0 + FTCAS_FMU_NOUT) { *value = c->out[vr - FMU_VR_OUT0]; return 0; }
   if (vr == FMU_VR_INTERNAL_STEP) { *value = c->internal_step; return 0; }
+  if (vr == FMU_VR_NEWTON_TOL) { *value = c->newton_tol; return 0; }
   return 1;
 }
 
 static int fmu_set_real(fmu_core* c, unsigned vr, double value) {
   if (vr >= FMU_VR_IN0 && vr < FMU_VR_IN0 + FTCAS_FMU_NIN) { c->in[vr - FMU_VR_IN0] = value; return 0; }
   if (vr == FMU_VR_INTERNAL_STEP && !c->initialized) { c->internal_step = value; return 0; }
+  if (vr == FMU_VR_NEWTON_TOL && !c->initialized) { c->newton_tol = value; return 0; }
   return 1;
 }
 
