@@ -16,9 +16,11 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/ftcas demo
 
+# two workers (the CI machine's cores), each test file on one of them so that its fixtures are built once
+TEST_WORKERS ?= 2
 test: export FTCAS_OPT = -O1
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 bench: $(STAMP)
 	$(BIN)/ftcas bench compile
