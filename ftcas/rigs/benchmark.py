@@ -22,11 +22,11 @@ CONFIGS = {
 }
 # The tire is pressed onto the road with the library's Newton tolerance (1e-10 of each unknown's nominal, 1 mm
 # for the belt's dofs) and rolls with STEP_TOL, as a host settles tight and steps looser. From the same
-# pressed state, rolling at 1e-6 moves the hub forces by at most 0.03 N (rt) and 1.9 N (standard: a block's
-# stick / slide decision) against rolling at 1e-12 (`ftcas bench tolerance`; README), far below what the step
-# size itself moves them (36 N at the cleat against h / 4). (The press itself must stay tight: the side walls'
-# friction sliders stick wherever its iterations leave them, and a looser press shifts F_z by 5-20 N for
-# the whole run, which is what once looked like the rolling tolerance's error.)
+# pressed state, rolling at 1e-6 moves the hub forces by at most 0.03 N (rt) and 1.9 N (standard: a discrete
+# stick / slide or contact decision) against rolling at 1e-12 (`ftcas bench tolerance`; README), far below
+# what the step size itself moves them (36 N at the cleat against h / 4). (The press itself must stay tight:
+# the side walls' friction sliders stick wherever its iterations leave them, and a looser press shifts F_z
+# by 5-20 N for the whole run, which is what once looked like the rolling tolerance's error.)
 STEP_TOL = 1e-6
 PRESS_TOL = NewtonOptions().tol
 TOLERANCES = (1e-12, 1e-10, 1e-8, 1e-7, 1e-6, 1e-5)
@@ -78,7 +78,8 @@ class Rolling:
         res = inst.simulate(len(self.inputs), self.h, u=self.inputs, record_x=False, record_outputs=list(HUB_WRENCH))
         wall = time.perf_counter() - start
         after = inst.stats()
-        return res, wall, {k: after[k] - before[k] for k in ("steps", "newton_iterations", "factorizations", "halvings")}
+        counts = ("steps", "newton_iterations", "factorizations", "halvings")
+        return res, wall, {k: after[k] - before[k] for k in counts}
 
 
 def prepare(path: str | Path, name: str, segments: int, shapes: int, blocks: int, strips: int, h: float,
