@@ -131,6 +131,19 @@ def test_bad_bench_counts():
     assert_user_error(ftcas("bench", "tolerance", "--set", "fast"))
 
 
+def test_bench_tolerance_json():
+    """The tolerance study on the rt set, briefly: one pressed state, two rolling tolerances, the looser one
+    cheaper in iterations and within a fraction of a newton of the tighter one's hub forces."""
+    proc = ftcas("bench", "tolerance", "--duration", "0.02", "--tolerances", "1e-6,1e-10", "--json", timeout=400)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = json.loads(proc.stdout)
+    assert out["set"] == "rt" and out["reference_tol"] == 1e-10 and out["press_tol"] == 1e-10
+    tight, loose = out["rows"]
+    assert (tight["newton_tol"], loose["newton_tol"]) == (1e-10, 1e-6)
+    assert tight["max_force_diff_n"] == 0.0 and 0.0 <= loose["max_force_diff_n"] < 0.1
+    assert loose["newton_per_step"] < tight["newton_per_step"]
+
+
 def test_demo_mechanism_smoke(tmp_path):
     out = tmp_path / "demo"
     proc = ftcas("demo", "--mechanism", "--json", "--out", out, timeout=300)
