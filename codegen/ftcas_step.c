@@ -490,12 +490,16 @@ void ftcas_get_state(const ftcas_instance* s, double* t, double* x, double* v, d
   if (u) memcpy(u, s->u, sizeof(double) * m->nu);
 }
 
+/* |dx_i| in units of this instance's tolerance: <= 1 is converged */
+static double correction_ratio(const ftcas_instance* s, int i) {
+  return fabs(s->dx[i]) / (s->newton_tol * s->m->nominal[i] + s->newton_rtol * fabs(s->x[i]));
+}
+
 static double correction_norm(const ftcas_instance* s, int* worst) {
   const ftcas_model* m = s->m;
   double err = 0.0;
   for (int i = 0; i < m->nx; ++i) {
-    const double scale = s->newton_tol * m->nominal[i] + s->newton_rtol * fabs(s->x[i]);
-    const double e = fabs(s->dx[i]) / scale;
+    const double e = correction_ratio(s, i);
     if (!(e <= err)) {   /* also catches NaN */
       err = e;
       *worst = i;
@@ -524,7 +528,7 @@ int ftcas_initialize(ftcas_instance* s) {
     /* accelerations enter linearly: only the algebraic part needs a convergence test */
     err = 0.0;
     for (int i = nqz; i < m->nx; ++i) {
-      const double e = fabs(s->dx[i]) / (s->newton_tol * m->nominal[i] + s->newton_rtol * fabs(s->x[i]));
+      const double e = correction_ratio(s, i);
       if (!(e <= err)) { err = e; worst = i; }
     }
     if (m->nw == 0 || err <= 1.0) return FTCAS_OK;

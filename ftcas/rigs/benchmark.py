@@ -128,12 +128,14 @@ def tolerance_study(path: str | Path, name: str = "rt", tolerances=TOLERANCES, d
         if progress:
             progress(f"{tol:g}")
     ref = runs[0][1]
+
+    def largest_difference(res, kind: str) -> float:
+        return max(float(np.max(np.abs(res.output(f"hub_{kind}_{a}") - ref.output(f"hub_{kind}_{a}")))) for a in "xyz")
+
     rows = []
     for tol, res, wall, d in runs:
         steps = max(d["steps"], 1)
-        force = max(float(np.max(np.abs(res.output(f"hub_force_{a}") - ref.output(f"hub_force_{a}")))) for a in "xyz")
-        moment = max(float(np.max(np.abs(res.output(f"hub_moment_{a}") - ref.output(f"hub_moment_{a}"))))
-                     for a in "xyz")
+        force, moment = largest_difference(res, "force"), largest_difference(res, "moment")
         rows.append({"newton_tol": tol, "us_per_step": 1e6 * wall / len(case.inputs),
                      "newton_per_step": d["newton_iterations"] / steps,
                      "factorizations_per_step": d["factorizations"] / steps, "halvings": d["halvings"],
