@@ -88,6 +88,41 @@ def test_rim_contact_in_pothole_bottoming_and_runflat_not_in_normal_rolling(misu
     assert normal["contacts"]["sidewall_road"]["peak_n"] == 0.0
 
 
+def test_rim_contact_activity_is_exact_for_belt_states_near_and_on_the_rim():
+    """The rim contact declares its activity (the belt's inner side at the flanges or the well against the
+    rim): wherever that is <= 0 its residual and every output are exactly zero (the step skips it), and
+    wherever it is > 0 a flange or the well carries force. Belt states from clear of the rim to 3 cm on it,
+    with torsion and lateral bending."""
+    from ftcas.tire.model import Tire
+
+    tire = Tire.from_file(TIRE, segments=60, shapes=3, blocks=15, strips=5)
+    arr = next(a for a in tire.flat.arrays if a.name == "rim_contact")
+    k = arr.kernel
+    u = tire.flat.input_defaults[arr.umap]
+    rng = np.random.default_rng(7)
+    gap = arr.params[0][k.param_names.index("radius")] - arr.params[0][k.param_names.index("inner_offset")] \
+        - arr.params[0][k.param_names.index("rim_radius")]
+    hits = misses = 0
+    for _ in range(400):
+        q = np.zeros(k.nq)
+        q[0], q[1] = rng.uniform(-0.01, 0.01, 2)
+        q[2] = -gap + rng.uniform(-0.03, 0.03)              # radial: across the flanges' radius
+        q[3] = rng.uniform(-0.2, 0.2)                        # torsion
+        q[4:] = rng.uniform(-0.01, 0.01, k.nq - 4)           # lateral bending shapes
+        args = [q, np.zeros(k.nq), np.zeros(k.nq), [], [], [], u, arr.params[0], 0.0, [1, 1, 1, 1, 1, 2.5e-4]]
+        active = float(k.active(*args))
+        residual = np.asarray(k.residual(*args)).ravel()
+        outputs = dict(zip(k.output_names, np.asarray(k.output(*args)).ravel()))
+        if active <= 0:
+            misses += 1
+            assert not residual.any() and not any(outputs.values())
+        else:
+            hits += 1
+            assert outputs["contact_force"] > 0 and np.abs(residual).max() > 0
+    assert hits > 50 and misses > 50
+    assert k.active_margin > 0 and set(k.vanishing) == set(k.output_names)
+
+
 def test_kerb_strike_loads_the_side_wall_sideways(misuse_runs):
     """Side-wall contact on: the kerb (met at 10 deg from the -y side) presses the outer side wall, mostly
     from its top edge (peak 7.3 kN) and sideways from its face (side-wall force towards -y, about 0.6 kN), and

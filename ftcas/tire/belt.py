@@ -419,7 +419,7 @@ class RimContact(BeltComponent):
         offset = e.parameter("inner_offset", 0.0, min=0.0)
         k = e.parameter("stiffness", 0.0, min=0.0) * length
         k3 = e.parameter("progressivity", 0.0, min=0.0) * length
-        energy, total = 0, 0
+        energy, total, closest = 0, 0, -ca.inf
         # a round (motorcycle) belt is flange_drop lower over the flanges than at its crown
         drop = self.options.get("flange_drop", 0.0)
         for y, limit, below in ((-0.5 * flanges, rim_radius, drop), (0.5 * flanges, rim_radius, drop),
@@ -427,9 +427,14 @@ class RimContact(BeltComponent):
             inner = radius + radial_at(node.q, y, shapes, width, radius) - offset
             if below:
                 inner = inner - below
+            closest = ca.fmax(closest, limit - inner)
             pen = ca.fmax(limit - inner, 0.0)
             energy += 0.5 * k * pen ** 2 + 0.25 * k3 * pen ** 4
             total += k * pen + k3 * pen ** 3
+        # misuse only: in normal running the belt's inner side stays centimetres off the rim, so the step
+        # skips the element (its force and outputs are zero) and looks at it once a step, cheaply, while it
+        # is more than 5 mm away (a belt slamming onto the rim moves a few mm per step at most)
+        e.active_when(closest, margin=5e-3, vanishing="all")
         apply_energy(e, node, energy)
         add_hub_outputs(e, node, -ca.gradient(energy, node.q), theta, radius, self.free_rim)
         e.output("contact_force", total)
