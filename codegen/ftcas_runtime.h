@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 5
+#define FTCAS_ABI_VERSION 6
 
 /* status codes */
 #define FTCAS_OK 0
@@ -46,6 +46,8 @@ typedef struct {
   ftcas_work_fn residual_work;
   const unsigned char* vanishing; /* 0, or per output: 1 where it is exactly zero whenever active <= 0 */
   int active_rates;    /* 1: the activity check reads velocities or accelerations (else only x is gathered) */
+  int active_mode;     /* >= 0: the element is active wherever this mode of it is > 0.5 (no check needed) */
+  int rates_read;      /* bits: 1 some function reads velocities, 2 accelerations (else they are not gathered) */
 } ftcas_kernel;
 
 typedef struct {

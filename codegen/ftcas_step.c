@@ -132,11 +132,19 @@ static void gather(ftcas_instance* s, const ftcas_array* a, int e, const double*
                    const double* acc) {
   const int nx = a->nq + a->nz + a->nw;
   const int* xm = a->xmap + (size_t)e * nx;
+  const int reads = s->m->kernels[a->kernel].rates_read;
   for (int j = 0; j < nx; ++j) s->xloc[j] = xm[j] >= 0 ? x[xm[j]] : 0.0;
-  for (int j = 0; j < a->nq; ++j) {
-    s->vloc[j] = xm[j] >= 0 ? v[xm[j]] : 0.0;
-    s->aloc[j] = xm[j] >= 0 ? acc[xm[j]] : 0.0;
-  }
+  /* the rates only where some function of the kernel reads them (most structure elements read neither) */
+  if (reads & 1)
+    for (int j = 0; j < a->nq; ++j) s->vloc[j] = xm[j] >= 0 ? v[xm[j]] : 0.0;
+  if (reads & 2)
+    for (int j = 0; j < a->nq; ++j) s->aloc[j] = xm[j] >= 0 ? acc[xm[j]] : 0.0;
+}
+
+/* an element whose declared mode says it is active (a tread block that touched the road in the last step)
+ * needs no activity check: 1 */
+static int active_by_mode(const ftcas_kernel* k, const ftcas_array* a, const double* modes, int e) {
+  return k->active_mode >= 0 && modes && modes[a->mode_off + (size_t)e * a->nmode + k->active_mode] > 0.5;
 }
 
 /* gather of the unknowns alone, for kernels that read no rates (velocities, accelerations: left as they are) */
@@ -187,8 +195,8 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
       if (far && far[e]) continue;    /* screened out at the start of the step */
       gather(s, a, e, x, v, acc);
       if (skips) {
-        double act = 0.0;
-        if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
+        double act = 1.0;
+        if (!active_by_mode(&m->kernels[a->kernel], a, modes, e) && call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
           return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
         if (act_last) act_last[e] = act;
         if (!(act > 0.0)) continue;   /* contributes exactly nothing */
@@ -239,11 +247,13 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
     gather_inputs(s, a, u);
     for (int e = 0; e < a->count; ++e) {
       if (!mark && !far[e]) continue;
-      if (rates) gather(s, a, e, x, v, acc);
-      else gather_x(s, a, e, x);
-      double act = 0.0;
-      if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
-        return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+      double act = 1.0;
+      if (!active_by_mode(&m->kernels[a->kernel], a, modes, e)) {
+        if (rates) gather(s, a, e, x, v, acc);
+        else gather_x(s, a, e, x);
+        if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
+          return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+      }
       act_last[e] = act;
       if (mark) {
         far[e] = act < -margin;
@@ -910,7 +920,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
       gather(s, a, e, s->x, s->v, s->acc);
-      if (hint && hint[e]) {
+      if (hint && hint[e] && !active_by_mode(kk, a, s->modes, e)) {
         double act = 0.0;
         if (call(s, a, e, K_ACTIVE, s->modes, s->t, NULL, &act, NULL))
           return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);

@@ -35,10 +35,10 @@ def kernel_source(model: FlatModel) -> str:
         names = [f.name() for f in kernel.functions()[:4]]
         active = kernel.active.name() if kernel.has_activity else None
         resid = kernel.residual.name()
-        rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s, %d}" % (
+        rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s, %d, %d, %d}" % (
             kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names),
             active or "0", (active + "_work") if active else "0", float(kernel.active_margin),
-            resid, resid + "_work", vanishing, int(kernel.active_rates)))
+            resid, resid + "_work", vanishing, int(kernel.active_rates), kernel.active_mode, kernel.rates_read))
     table.append(f"static const ftcas_kernel ftcas_kernel_table[{max(len(rows), 1)}] = {{")
     table.append(",\n".join(rows))
     table.append("};")

@@ -230,3 +230,63 @@ def test_activity_screening_is_exact():
     assert np.array_equal(plain.x, screened.x) and np.array_equal(plain.g, screened.g)
     assert plain.output("stop_force").max() > 1000.0            # every mass hits its stop and bounces
     assert np.all(plain.x.min(axis=0) < -np.linspace(0.002, 0.03, 6))
+
+
+class LatchedStop(Component):
+    """The stop, but once it has touched (a mode, set after each step) it stays in action: declared with
+    ``active_if`` (option ``by_mode``) or by the same rule written into the activity expression."""
+
+    def define(self, e):
+        gap = e.parameter("gap", 0.01, unit="m")
+        k = e.parameter("k", 2e5, unit="N/m", positive=True)
+        x = e.port("x")
+        touched = e.mode("touched", 0.0)
+        pen = -x.q - gap
+        if self.options.get("by_mode"):
+            e.active_when(pen, margin=1e-3, vanishing="all", active_if=touched)
+        else:
+            e.active_when(ca.if_else(touched > 0.5, 1.0, pen), margin=1e-3, vanishing="all")
+        force = ca.if_else(pen > 0, k * pen, 0.0)
+        e.update(touched, ca.if_else(pen > 0, 1.0, touched))
+        e.apply(x, -force)
+        e.output("force", force)
+
+
+def test_activity_by_mode_is_the_activity_expression():
+    """An element active by a mode (a tread block that touched the road) is not checked while that mode is
+    set; the run is the same, bit for bit, as with the rule inside the activity expression. The kernel
+    tells the step which rates it reads (a stop reads neither velocities nor accelerations, a damper the
+    velocities); a non-mode active_if is a ModelError."""
+    from ftcas.errors import ModelError
+    from ftcas.modeling.system import System
+
+    runs = []
+    for by_mode in (False, True):
+        s = System(f"latched_{int(by_mode)}")
+        masses = s.add("mass", PointMass(), count=4, m=0.5)
+        stops = s.add("stop", LatchedStop(by_mode=by_mode), count=4, gap=np.linspace(0.002, 0.02, 4))
+        s.connect(stops.port("x"), masses.port("x"))
+        s.output("stop_force", stops, "force")
+        flat = s.flatten()
+        kernel = next(k for k in flat.kernels if k.name == "LatchedStop")
+        assert kernel.active_mode == (kernel.mode_names.index("touched") if by_mode else -1)
+        assert kernel.rates_read == 0
+        inst = compile_model(flat).instance()
+        inst.reset(x=np.zeros(4), v=-np.linspace(1.0, 4.0, 4))
+        inst.initialize()
+        runs.append(inst.simulate(300, 1e-3, record_outputs="global"))
+    assert np.array_equal(runs[0].x, runs[1].x) and np.array_equal(runs[0].g, runs[1].g)
+    assert runs[0].output("stop_force").max() > 1000.0
+    damped = oscillator(d=1.0, name="damped").flatten()
+    assert next(k for k in damped.kernels if k.name == "SpringDamper").rates_read == 1
+    with pytest.raises(ModelError, match="active_if"):
+        bad = System("bad")
+        bad.add("stop", BadLatch())
+        bad.flatten()
+
+
+class BadLatch(Component):
+    def define(self, e):
+        x = e.port("x")
+        e.active_when(-x.q, active_if=ca.SX.sym("not_a_mode"))
+        e.apply(x, -x.q)

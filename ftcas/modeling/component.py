@@ -166,6 +166,7 @@ class ElementBuilder:
         self.activity: ca.SX | None = None
         self.activity_margin = 0.0
         self.activity_vanishing: tuple[str, ...] | str = ()
+        self.activity_mode: str | None = None
 
     # -- declarations -------------------------------------------------------------------
     def _fresh(self, name: str, table: dict, what: str) -> None:
@@ -311,7 +312,8 @@ class ElementBuilder:
             raise ModelError(f"{self.component_name}.{name}: outputs are scalars")
         self.outputs[name] = expr
 
-    def active_when(self, expr, margin: float = 0.0, vanishing: tuple[str, ...] | str = ()) -> None:
+    def active_when(self, expr, margin: float = 0.0, vanishing: tuple[str, ...] | str = (),
+                    active_if: ca.SX | None = None) -> None:
         """Declare that the element contributes nothing (zero residual and Jacobian) unless expr > 0.
 
         The generated step skips such elements cheaply, e.g. tread blocks far from the road. The
@@ -321,10 +323,20 @@ class ElementBuilder:
         once more at its end and is redone without screening if one came into action.
         ``vanishing`` names the outputs (or "all") that are exactly zero wherever expr <= 0 as well: when
         only global sums are recorded, an inactive element's are then not evaluated.
+        ``active_if`` (a symbol returned by mode()): the element is active wherever that mode is > 0.5,
+        whatever expr says; the step then reads the mode instead of evaluating expr (a tread block that
+        touched the road in the last step).
         """
         if margin < 0:
             raise ModelError(f"{self.component_name}: active_when margin must be >= 0")
         self.activity = ca.SX(expr)
+        self.activity_mode = None
+        if active_if is not None:
+            self.activity_mode = next((name for name, (sym, _) in self.modes.items() if ca.is_equal(sym, active_if)),
+                                      None)
+            if self.activity_mode is None:
+                raise ModelError(f"{self.component_name}: active_when(active_if=...) needs a symbol returned by mode()")
+            self.activity = ca.if_else(active_if > 0.5, 1.0, self.activity)
         self.activity_margin = float(margin)
         self.activity_vanishing = vanishing if vanishing == "all" else tuple(vanishing)
 

@@ -68,6 +68,8 @@ class Kernel:
     active_margin: float = 0.0
     vanishing: tuple[str, ...] = ()   # outputs exactly zero wherever active <= 0
     active_rates: bool = False        # the activity check reads velocities or accelerations
+    active_mode: int = -1             # index of a mode that makes the element active where > 0.5, -1: none
+    rates_read: int = 3               # what any of its functions reads: 1 velocities, 2 accelerations (bits)
 
     @property
     def has_activity(self) -> bool:
@@ -195,7 +197,18 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         active_margin=b.activity_margin,
         vanishing=_vanishing_outputs(component, b),
         active_rates=b.activity is not None and nq > 0 and bool(ca.depends_on(b.activity, ca.vertcat(v, acc))),
+        active_mode=list(b.modes).index(b.activity_mode) if b.activity_mode is not None else -1,
+        rates_read=_rates_read(nq, v, acc, [r, jac, mass, outputs, updates] + ([b.activity] if b.activity is not None
+                                                                                 else [])),
     )
+
+
+def _rates_read(nq: int, v, acc, expressions) -> int:
+    """Bits of what the kernel's functions read: 1 velocities, 2 accelerations (the step gathers only those)."""
+    if not nq:
+        return 0
+    reads = lambda sym: any(e.numel() and ca.depends_on(ca.vec(e), sym) for e in expressions)
+    return (1 if reads(v) else 0) | (2 if reads(acc) else 0)
 
 
 def _vanishing_outputs(component: Component, b: ElementBuilder) -> tuple[str, ...]:

@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 5
+ABI_VERSION = 6
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -35,7 +35,7 @@ class KernelStruct(C.Structure):
                                           ("eval", "mass", "output", "update",
                                            "eval_work", "mass_work", "output_work", "update_work",
                                            "active", "active_work")] + [("active_margin", C.c_double)] + \
-        [(n, _fn) for n in ("residual", "residual_work", "vanishing")] + [("active_rates", C.c_int)]
+        [(n, _fn) for n in ("residual", "residual_work", "vanishing")] + [("active_rates", C.c_int), ("active_mode", C.c_int), ("rates_read", C.c_int)]
 
 
 class ArrayStruct(C.Structure):

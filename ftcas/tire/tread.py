@@ -195,7 +195,7 @@ class TreadBlock(BeltComponent):
         # and with the thermal model that step's heat feeds the tread)
         # (the outputs but the tip's position vanish too: a block off the road and not touching in the
         # last step has no force, and its kept friction power was reset with its contact mode)
-        e.active_when(ca.if_else(in_contact_prev > 0.5, 1.0, pen), margin=5e-3, vanishing=VANISHING_OUTPUTS)
+        e.active_when(pen, margin=5e-3, vanishing=VANISHING_OUTPUTS, active_if=in_contact_prev)
         f_n = ca.if_else(contact, ca.fmax(c_n * pen + c_n3 * pen ** 3 + d_n * pen_rate, 0.0), 0.0)
 
         x_base = p_tip0[:2]
