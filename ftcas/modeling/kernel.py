@@ -144,14 +144,21 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         r[index[key_of(target)]] = r[index[key_of(target)]] + expr
     r = ca.vertcat(*r) if nx else ca.SX(0, 1)
 
-    # the exact local Jacobian of the integrator's residual, combined with its coefficients
-    jac = ca.SX(nx, nx)
-    if nq:
-        jac[:, :nq] = c[0] * ca.jacobian(r, q) + c[1] * ca.jacobian(r, v) + c[2] * ca.jacobian(r, acc)
-    if nz:
-        jac[:, nq:nq + nz] = c[3] * ca.jacobian(r, z)
-    if nw:
-        jac[:, nq + nz:] = c[4] * ca.jacobian(r, w)
+    # the exact local Jacobian of the integrator's residual, combined with its coefficients: d r / d x_{n+1}
+    # = c0 dr/dq + c1 dr/dv + c2 dr/da (+ c3 dr/dz, c4 dr/dw), taken as one derivative along the shifts
+    # (q + c0 eps, v + c1 eps, a + c2 eps, ...) at eps = 0, which shares the chain rule's inner factors
+    # across q, v and a (a tread block's Jacobian: 9071 -> 6387 instructions)
+    eps = ca.SX.sym("eps", nx)
+    unknowns, shifts = [], []
+    for sym, lo, n, coefficients in ((q, 0, nq, (0, 1, 2)), (z, nq, nz, (3,)), (w, nq + nz, nw, (4,))):
+        if n:
+            derivatives = (q, v, acc) if sym is q else (sym,)
+            unknowns += derivatives
+            shifts += [d + c[k] * eps[lo:lo + n] for d, k in zip(derivatives, coefficients)]
+    jac = ca.SX(0, 0)
+    if nx:
+        shifted = ca.substitute(r, ca.vertcat(*unknowns), ca.vertcat(*shifts))
+        jac = ca.substitute(ca.jacobian(shifted, eps), eps, ca.DM.zeros(nx))
 
     nqz = nq + nz
     mass = ca.SX(nqz, nqz)
