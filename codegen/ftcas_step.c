@@ -187,7 +187,8 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
     const int nx = a->nq + a->nz + a->nw;
-    const int skips = m->kernels[a->kernel].active != 0;
+    const ftcas_kernel* k = &m->kernels[a->kernel];
+    const int skips = k->active != 0;
     const unsigned char* far = s->screening && s->far_off[ia] >= 0 ? s->far + s->far_off[ia] : NULL;
     double* act_last = s->far_off[ia] >= 0 ? s->act_last + s->far_off[ia] : NULL;
     gather_inputs(s, a, u);
@@ -196,13 +197,13 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
       gather(s, a, e, x, v, acc);
       if (skips) {
         double act = 1.0;
-        if (!active_by_mode(&m->kernels[a->kernel], a, modes, e) && call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
+        if (!active_by_mode(k, a, modes, e) && call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
           return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
         if (act_last) act_last[e] = act;
         if (!(act > 0.0)) continue;   /* contributes exactly nothing */
       }
       if (call(s, a, e, jac ? K_EVAL : K_RESIDUAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
-        return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", m->kernels[a->kernel].name, a->name, e);
+        return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
       const int* xm = a->xmap + (size_t)e * nx;
       for (int j = 0; j < nx; ++j) {
         if (!isfinite(s->rloc[j]))
@@ -233,7 +234,8 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
   for (int ia = 0; ia < m->narrays; ++ia) {
     if (s->far_off[ia] < 0) continue;
     const ftcas_array* a = &m->arrays[ia];
-    const double margin = m->kernels[a->kernel].active_margin;
+    const ftcas_kernel* k = &m->kernels[a->kernel];
+    const double margin = k->active_margin;
     unsigned char* far = s->far + s->far_off[ia];
     double* act_last = s->act_last + s->far_off[ia];
     if (mark && s->act_valid) {
@@ -243,12 +245,12 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
       }
       continue;
     }
-    const int rates = m->kernels[a->kernel].active_rates;
+    const int rates = k->active_rates;
     gather_inputs(s, a, u);
     for (int e = 0; e < a->count; ++e) {
       if (!mark && !far[e]) continue;
       double act = 1.0;
-      if (!active_by_mode(&m->kernels[a->kernel], a, modes, e)) {
+      if (!active_by_mode(k, a, modes, e)) {
         if (rates) gather(s, a, e, x, v, acc);
         else gather_x(s, a, e, x);
         if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))

@@ -252,6 +252,15 @@ class LatchedStop(Component):
         e.output("force", force)
 
 
+class BadLatch(Component):
+    """active_if given a symbol that is not one of its modes."""
+
+    def define(self, e):
+        x = e.port("x")
+        e.active_when(-x.q, active_if=ca.SX.sym("not_a_mode"))
+        e.apply(x, -x.q)
+
+
 def test_activity_by_mode_is_the_activity_expression():
     """An element active by a mode (a tread block that touched the road) is not checked while that mode is
     set; the run is the same, bit for bit, as with the rule inside the activity expression. The kernel
@@ -283,10 +292,3 @@ def test_activity_by_mode_is_the_activity_expression():
         bad = System("bad")
         bad.add("stop", BadLatch())
         bad.flatten()
-
-
-class BadLatch(Component):
-    def define(self, e):
-        x = e.port("x")
-        e.active_when(-x.q, active_if=ca.SX.sym("not_a_mode"))
-        e.apply(x, -x.q)

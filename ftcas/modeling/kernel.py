@@ -150,11 +150,11 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
     # across q, v and a (a tread block's Jacobian: 9071 -> 6387 instructions)
     eps = ca.SX.sym("eps", nx)
     unknowns, shifts = [], []
-    for sym, lo, n, coefficients in ((q, 0, nq, (0, 1, 2)), (z, nq, nz, (3,)), (w, nq + nz, nw, (4,))):
+    for sym, coefficient, lo, n in ((q, c[0], 0, nq), (v, c[1], 0, nq), (acc, c[2], 0, nq), (z, c[3], nq, nz),
+                                    (w, c[4], nq + nz, nw)):
         if n:
-            derivatives = (q, v, acc) if sym is q else (sym,)
-            unknowns += derivatives
-            shifts += [d + c[k] * eps[lo:lo + n] for d, k in zip(derivatives, coefficients)]
+            unknowns.append(sym)
+            shifts.append(sym + coefficient * eps[lo:lo + n])
     jac = ca.SX(0, 0)
     if nx:
         shifted = ca.substitute(r, ca.vertcat(*unknowns), ca.vertcat(*shifts))

@@ -427,8 +427,9 @@ class RimContact(BeltComponent):
             inner = radius + radial_at(node.q, y, shapes, width, radius) - offset
             if below:
                 inner = inner - below
-            closest = ca.fmax(closest, limit - inner)
-            pen = ca.fmax(limit - inner, 0.0)
+            overlap = limit - inner
+            closest = ca.fmax(closest, overlap)
+            pen = ca.fmax(overlap, 0.0)
             energy += 0.5 * k * pen ** 2 + 0.25 * k3 * pen ** 4
             total += k * pen + k3 * pen ** 3
         # misuse only: in normal running the belt's inner side stays centimetres off the rim, so the step
