@@ -48,6 +48,10 @@ typedef struct {
   int active_rates;    /* 1: the activity check reads velocities or accelerations (else only x is gathered) */
   int active_mode;     /* >= 0: the element is active wherever this mode of it is > 0.5 (no check needed) */
   int rates_read;      /* bits: 1 some function reads velocities, 2 accelerations (else they are not gathered) */
+  ftcas_fn bound;      /* optional (may be 0): B <= 0 proves every element of a group inactive (one call a group) */
+  ftcas_work_fn bound_work;
+  int nbound_params;   /* a group: consecutive elements with the same local variables and the same values of */
+  const int* bound_params; /* ... these parameters (those B reads) */
 } ftcas_kernel;
 
 typedef struct {

@@ -29,6 +29,7 @@ struct ftcas_instance {
   unsigned char* far;                 /* per element of screened arrays: out of reach for this step */
   unsigned char* far_prev;            /* ... and for the step before: such elements need no mode update */
   double* act_last;                   /* per element of screened arrays: its activity when last looked at */
+  unsigned char* group_head;          /* per element of screened arrays with a group bound: first of its group */
   int act_valid;                      /* act_last is of the state the last accepted step ended at */
   int* far_off;                       /* per array: offset into far, -1 when not screened */
   unsigned char* sums_vanish;         /* per array: every output of it in a global sum is zero while inactive */
@@ -79,7 +80,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->far); free(s->far_prev); free(s->act_last); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->far); free(s->far_prev); free(s->act_last); free(s->group_head); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s);
 }
@@ -126,7 +127,7 @@ static double* dalloc(size_t n, int* ok) {
 }
 
 /* element-local evaluation: gather, call kernel function `which`, return its status */
-enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE, K_ACTIVE, K_RESIDUAL };
+enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE, K_ACTIVE, K_RESIDUAL, K_BOUND };
 
 static void gather(ftcas_instance* s, const ftcas_array* a, int e, const double* x, const double* v,
                    const double* acc) {
@@ -158,7 +159,8 @@ static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const
                 const double* c, double* out0, double* out1) {
   const ftcas_kernel* k = &s->m->kernels[a->kernel];
   ftcas_fn f = which == K_EVAL ? k->eval : which == K_MASS ? k->mass : which == K_OUTPUT ? k->output
-             : which == K_UPDATE ? k->update : which == K_RESIDUAL ? k->residual : k->active;
+             : which == K_UPDATE ? k->update : which == K_RESIDUAL ? k->residual : which == K_BOUND ? k->bound
+             : k->active;
   s->arg[0] = s->xloc;
   s->arg[1] = s->vloc;
   s->arg[2] = s->aloc;
@@ -176,6 +178,40 @@ static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const
 
 static void gather_inputs(ftcas_instance* s, const ftcas_array* a, const double* u) {
   for (int j = 0; j < a->nu; ++j) s->uloc[j] = u[a->umap[j]];
+}
+
+/* a group's activity bound (ftcas_kernel.bound), evaluated once for the group when first needed */
+typedef struct {
+  int valid;
+  double value;
+} group_bound;
+
+/* element e's activity where the screening looks at it: 1 if a mode of it says active; its group's bound B
+ * where B <= 0 proves the whole group inactive (B stands in for the activity then: it only steers which
+ * elements the next step's iterations leave out, and the check at that step's end looks again); else its
+ * own activity check */
+static int screened_activity(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int e, group_bound* gb,
+                             const double* x, const double* v, const double* acc, const double* modes, double t,
+                             const double* c, double* act) {
+  *act = 1.0;
+  if (active_by_mode(k, a, modes, e)) return FTCAS_OK;
+  if (gb) {
+    if (!gb->valid) {
+      gather_x(s, a, e, x);
+      if (call(s, a, e, K_BOUND, modes, t, c, &gb->value, NULL))
+        return fail(s, FTCAS_ERR_KERNEL, "group activity bound failed on element %s[%d]", a->name, e);
+      gb->valid = 1;
+    }
+    if (gb->value <= 0.0) {
+      *act = gb->value;
+      return FTCAS_OK;
+    }
+  }
+  if (k->active_rates) gather(s, a, e, x, v, acc);
+  else gather_x(s, a, e, x);
+  if (call(s, a, e, K_ACTIVE, modes, t, c, act, NULL))
+    return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+  return FTCAS_OK;
 }
 
 /* r = sum of element residuals at (x, v, acc, u, t); jac (if not NULL) += element Jacobians with c */
@@ -245,17 +281,15 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
       }
       continue;
     }
-    const int rates = k->active_rates;
+    const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
+    group_bound gb = {0, 0.0};
     gather_inputs(s, a, u);
     for (int e = 0; e < a->count; ++e) {
+      if (heads && heads[e]) gb.valid = 0;
       if (!mark && !far[e]) continue;
-      double act = 1.0;
-      if (!active_by_mode(k, a, modes, e)) {
-        if (rates) gather(s, a, e, x, v, acc);
-        else gather_x(s, a, e, x);
-        if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
-          return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
-      }
+      double act;
+      const int st = screened_activity(s, a, k, e, heads ? &gb : NULL, x, v, acc, modes, t, c, &act);
+      if (st) return st;
       act_last[e] = act;
       if (mark) {
         far[e] = act < -margin;
@@ -375,6 +409,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     work_max(kk->update_work, &sa, &sr, &si, &sw);
     work_max(kk->active_work, &sa, &sr, &si, &sw);
     work_max(kk->residual_work, &sa, &sr, &si, &sw);
+    work_max(kk->bound_work, &sa, &sr, &si, &sw);
   }
   s->xloc = dalloc(mx, &ok); s->vloc = dalloc(mx, &ok); s->aloc = dalloc(mx, &ok); s->uloc = dalloc(mu, &ok); s->rloc = dalloc(mx, &ok);
   s->jloc = dalloc(mj, &ok); s->yloc = dalloc(my > mmode ? my : mmode, &ok); s->mloc = dalloc(mm, &ok);
@@ -390,6 +425,23 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     s->far = (unsigned char*)calloc(nfar ? nfar : 1, 1);
     s->far_prev = (unsigned char*)calloc(nfar ? nfar : 1, 1);
     s->act_last = dalloc(nfar, &ok);
+    /* groups of a group bound: consecutive elements with the same local variables and bound parameters */
+    s->group_head = (unsigned char*)calloc(nfar ? nfar : 1, 1);
+    if (!s->group_head) ok = 0;
+    for (int ia = 0; ia < m->narrays && s->group_head; ++ia) {
+      const ftcas_array* a = &m->arrays[ia];
+      const ftcas_kernel* kk = &m->kernels[a->kernel];
+      if (s->far_off[ia] < 0 || !kk->bound) continue;
+      const int n = a->nq + a->nz + a->nw;
+      for (int e = 0; e < a->count; ++e) {
+        int same = e > 0 && memcmp(a->xmap + (size_t)e * n, a->xmap + (size_t)(e - 1) * n, sizeof(int) * n) == 0;
+        for (int j = 0; j < kk->nbound_params && same; ++j) {
+          const int p = kk->bound_params[j];
+          same = a->params[(size_t)e * a->np + p] == a->params[(size_t)(e - 1) * a->np + p];
+        }
+        s->group_head[s->far_off[ia] + e] = !same;
+      }
+    }
   }
   /* arrays whose inactive elements add nothing to the global outputs: with only those recorded, the
    * output kernel is skipped where the (cheaper) activity check says inactive */
@@ -919,13 +971,16 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     /* looked at first: the elements screened out of the last step (likely inactive still) */
     const unsigned char* hint = !y && g && s->sums_vanish[ia] && s->far_off[ia] >= 0 ? s->far_prev + s->far_off[ia]
                                                                                      : NULL;
+    const unsigned char* heads = hint && kk->bound ? s->group_head + s->far_off[ia] : NULL;
+    group_bound gb = {0, 0.0};
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
-      gather(s, a, e, s->x, s->v, s->acc);
-      if (hint && hint[e] && !active_by_mode(kk, a, s->modes, e)) {
-        double act = 0.0;
-        if (call(s, a, e, K_ACTIVE, s->modes, s->t, NULL, &act, NULL))
-          return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+      if (heads && heads[e]) gb.valid = 0;
+      if (hint && hint[e]) {
+        double act;
+        const int st = screened_activity(s, a, kk, e, heads ? &gb : NULL, s->x, s->v, s->acc, s->modes, s->t, NULL,
+                                         &act);
+        if (st) return st;
         if (!(act > 0.0)) {
           double* ye = yy + a->y_off + (size_t)e * a->ny;
           for (int j = 0; j < a->ny; ++j)
@@ -933,6 +988,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
           continue;
         }
       }
+      gather(s, a, e, s->x, s->v, s->acc);
       double* out = s->yloc;
       if (call(s, a, e, K_OUTPUT, s->modes, s->t, NULL, out, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d]", a->name, e);

@@ -35,10 +35,17 @@ def kernel_source(model: FlatModel) -> str:
         names = [f.name() for f in kernel.functions()[:4]]
         active = kernel.active.name() if kernel.has_activity else None
         resid = kernel.residual.name()
-        rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s, %d, %d, %d}" % (
+        bound = kernel.bound.name() if kernel.bound is not None else None
+        bound_params = "0"
+        if kernel.bound_params:
+            bound_params = f"ftcas_bound_params_{i}"
+            table.append(f"static const int {bound_params}[{len(kernel.bound_params)}] = "
+                         f"{{{', '.join(map(str, kernel.bound_params))}}};")
+        rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s, %d, %d, %d, %s, %s, %d, %s}" % (
             kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names),
             active or "0", (active + "_work") if active else "0", float(kernel.active_margin),
-            resid, resid + "_work", vanishing, int(kernel.active_rates), kernel.active_mode, kernel.rates_read))
+            resid, resid + "_work", vanishing, int(kernel.active_rates), kernel.active_mode, kernel.rates_read,
+            bound or "0", (bound + "_work") if bound else "0", len(kernel.bound_params), bound_params))
     table.append(f"static const ftcas_kernel ftcas_kernel_table[{max(len(rows), 1)}] = {{")
     table.append(",\n".join(rows))
     table.append("};")

@@ -292,3 +292,27 @@ def test_activity_by_mode_is_the_activity_expression():
         bad = System("bad")
         bad.add("stop", BadLatch())
         bad.flatten()
+
+
+class BadBound(Component):
+    """group_bound declared wrongly (option ``what``: before active_when, or reading a velocity / a mode)."""
+
+    def define(self, e):
+        x = e.port("x")
+        what = self.options["what"]
+        if what == "first":
+            e.group_bound(-x.q)
+        e.active_when(-x.q)
+        e.group_bound(x.v if what == "rate" else e.mode("held", 0.0))
+        e.apply(x, -x.q)
+
+
+@pytest.mark.parametrize("what, message", [("first", "needs active_when"), ("rate", "velocities"),
+                                           ("mode", "modes")])
+def test_group_bound_declaration_errors(what, message):
+    from ftcas.errors import ModelError
+    from ftcas.modeling.system import System
+    with pytest.raises(ModelError, match=message):
+        s = System(f"bad_bound_{what}")
+        s.add("stop", BadBound(what=what))
+        s.flatten()

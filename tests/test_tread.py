@@ -315,3 +315,86 @@ def test_rolling_step_tolerance_converges_from_one_pressed_state():
     for bad in ((0.0, 0.0), (1.0, 0.0), (float("nan"), 0.0), (1e-6, -1.0)):
         with pytest.raises(SimulationError, match="Newton tolerance"):
             inst.set_newton_tolerance(*bad)
+
+
+def _rotation(toe, camber, spin):
+    """Rim to global: toe about z, camber about x, spin about the rim's y axis."""
+    cz, sz, cx, sx, cy, sy = (f(a) for a in (toe, camber, spin) for f in (math.cos, math.sin))
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    return rz @ rx @ ry
+
+
+def test_segment_bound_proves_every_block_of_a_segment_off_the_road():
+    """The tread's group bound (TreadBlock._segment_bound): one value B per belt segment such that B <= 0
+    leaves every block of that segment off the road, so the step looks at a far segment once instead of at
+    each of its blocks. Checked against each block's own penetration on a cleat for 3000 random states: the
+    two nodes deflected by up to 30 mm radially, 10 mm along and across, 0.15 rad of torsion and 8 mm of
+    lateral bending, the rim turned to any spin angle, up to 12 deg of camber and 5 deg of toe, at heights
+    that put the segment from well clear of the road to pressed into it. Never B <= 0 with a block on the
+    road, and the bound is useful: most segments clear of the road by more than 10 cm are proven clear."""
+    tire = Tire(Tire.from_file(PASSENGER, segments=60, shapes=3, blocks=15, strips=5).params, name="bound_cleat",
+                road=Cleat(x0=0.0, height_m=0.01, width=0.02))
+    arr = next(a for a in tire.flat.arrays if a.name == "tread")
+    k = arr.kernel
+    assert k.bound is not None and "segment_reach" in [k.param_names[i] for i in k.bound_params]
+    per = arr.count // 60
+    names = [tire.flat.input_names[i] for i in arr.umap]
+    u0 = tire.flat.input_defaults[arr.umap].copy()
+    rng = np.random.default_rng(3)
+    radius = tire.unloaded_radius
+    proven = clear = clear_proven = 0
+    for _ in range(3000):
+        seg = int(rng.integers(60))
+        q = np.zeros(k.nq)
+        for node in (0, 7):
+            q[node:node + 3] = rng.uniform(-0.01, 0.01, 3)
+            q[node + 2] = rng.uniform(-0.03, 0.01)
+            q[node + 3] = rng.uniform(-0.15, 0.15)
+            q[node + 4:node + 7] = rng.uniform(-0.008, 0.008, 3)
+        rot = _rotation(rng.uniform(-0.09, 0.09), rng.uniform(-0.21, 0.21), rng.uniform(0, 2 * math.pi))
+        u = u0.copy()
+        values = {"rim_pos_x": rng.uniform(-0.3, 0.3), "rim_pos_y": 0.0, "rim_pos_z": radius + rng.uniform(-0.04, 0.3)}
+        values.update({f"rim_rot_{i + 1}{j + 1}": rot[i, j] for i in range(3) for j in range(3)})
+        for key, value in values.items():
+            u[names.index(key)] = value
+        params = arr.params[seg * per:(seg + 1) * per]
+        args = lambda p: [q, np.zeros(k.nq), np.zeros(k.nq), [], [], np.zeros(len(k.mode_names)), u, p, 0.0,  # noqa: E731
+                          [1, 1, 1, 1, 1, 2.5e-4]]
+        bound = float(k.bound(*args(params[0])))
+        pens = np.array([float(k.active(*args(p))) for p in params])
+        if bound <= 0:
+            proven += 1
+            assert pens.max() <= 0.0, (bound, pens.max())
+        if pens.max() < -0.1:
+            clear += 1
+            clear_proven += bound <= 0
+    assert proven > 1000 and clear > 500 and clear_proven > 0.8 * clear, (proven, clear, clear_proven)
+
+
+def test_segment_bound_leaves_the_rolling_tire_the_same_bits():
+    """Rolled over a cleat, the tire whose blocks are screened a segment at a time (the road declares its
+    highest point) gives the same hub wrench and block outputs, bit for bit, as the one that checks every
+    block (a road without a declared maximum)."""
+    class UnboundedCleat(Cleat):
+        def max_height(self):
+            return None
+
+    base = Tire.from_file(PASSENGER, segments=60, shapes=3, blocks=15, strips=5).params
+    results = []
+    for road, name in ((Cleat(x0=0.5, height_m=0.01, width=0.02), "cleat_by_segment"),
+                       (UnboundedCleat(x0=0.5, height_m=0.01, width=0.02), "cleat_by_block")):
+        tire = Tire(base, name=name, road=road)
+        assert (next(a for a in tire.flat.arrays if a.name == "tread").kernel.bound is None) == (road.max_height() is None)
+        point = load_deflection(tire, [LOAD])[0]
+        height = tire.unloaded_radius - point.deflection_m
+        n, h = 300, 2.5e-4
+        U = trajectory(tire, RollingCase(10.0, alpha_deg=1.0, load=LOAD), height,
+                       tire.unloaded_radius - point.deflection_m / 3, n, h)
+        inst = press(tire, point.deflection_m, increments=10)
+        inst.initialize()
+        results.append(inst.simulate(n, h, u=U, record_x=True, record_outputs=True))
+    by_segment, by_block = results
+    assert np.array_equal(by_segment.x, by_block.x) and np.array_equal(by_segment.y, by_block.y)
+    assert np.ptp(by_segment.output("hub_force_z")) > 100.0       # the cleat was met

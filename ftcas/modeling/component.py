@@ -167,6 +167,7 @@ class ElementBuilder:
         self.activity_margin = 0.0
         self.activity_vanishing: tuple[str, ...] | str = ()
         self.activity_mode: str | None = None
+        self.activity_group_bound: ca.SX | None = None
 
     # -- declarations -------------------------------------------------------------------
     def _fresh(self, name: str, table: dict, what: str) -> None:
@@ -339,6 +340,17 @@ class ElementBuilder:
             self.activity = ca.if_else(active_if > 0.5, 1.0, self.activity)
         self.activity_margin = float(margin)
         self.activity_vanishing = vanishing if vanishing == "all" else tuple(vanishing)
+
+    def group_bound(self, expr) -> None:
+        """Declare a bound B of the activity for a whole group of elements: wherever B <= 0, the activity
+        (active_when's expr) is <= 0 for every element of the array that has the same local variables and
+        the same values of the parameters B reads. The step then evaluates B once for such a group
+        instead of every element's activity (the blocks of one belt segment far off the road). B may read
+        the dofs, states, inputs, parameters and time, but no rates and no modes (an element active by its
+        ``active_if`` mode is active whatever B says)."""
+        if self.activity is None:
+            raise ModelError(f"{self.component_name}: group_bound() needs active_when() first")
+        self.activity_group_bound = ca.SX(expr)
 
     def update(self, mode: ca.SX, expr) -> None:
         """New value of a mode after each accepted step, from the state at the end of the step."""

@@ -65,6 +65,8 @@ class Kernel:
     update: ca.Function
     residual: ca.Function
     active: ca.Function | None = None
+    bound: ca.Function | None = None  # the activity's bound for a group of elements (ElementBuilder.group_bound)
+    bound_params: tuple[int, ...] = ()  # the parameters it reads: a group shares their values
     active_margin: float = 0.0
     vanishing: tuple[str, ...] = ()   # outputs exactly zero wherever active <= 0
     active_rates: bool = False        # the activity check reads velocities or accelerations
@@ -94,7 +96,7 @@ class Kernel:
 
     def functions(self) -> list[ca.Function]:
         return [self.eval, self.mass, self.output, self.update, self.residual] + \
-            ([self.active] if self.active is not None else [])
+            ([self.active] if self.active is not None else []) + ([self.bound] if self.bound is not None else [])
 
 
 def _local_layout(b: ElementBuilder) -> list[LocalVar]:
@@ -201,6 +203,8 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         output=function("output", [outputs], ["y"]),
         update=function("update", [updates], ["m_next"]),
         active=function("active", [b.activity], ["active"]) if b.activity is not None else None,
+        bound=function("bound", [b.activity_group_bound], ["bound"]) if b.activity_group_bound is not None else None,
+        bound_params=_bound_params(component, b, v, acc, m, p),
         active_margin=b.activity_margin,
         vanishing=_vanishing_outputs(component, b),
         active_rates=b.activity is not None and nq > 0 and bool(ca.depends_on(b.activity, ca.vertcat(v, acc))),
@@ -216,6 +220,17 @@ def _rates_read(nq: int, v, acc, expressions) -> int:
         return 0
     reads = lambda sym: any(e.numel() and ca.depends_on(ca.vec(e), sym) for e in expressions)
     return (1 if reads(v) else 0) | (2 if reads(acc) else 0)
+
+
+def _bound_params(component: Component, b: ElementBuilder, v, acc, m, p) -> tuple[int, ...]:
+    """Indices of the parameters a group bound reads; it may not read rates or modes."""
+    bound = b.activity_group_bound
+    if bound is None:
+        return ()
+    for sym, what in ((v, "velocities"), (acc, "accelerations"), (m, "modes")):
+        if sym.numel() and ca.depends_on(bound, sym):
+            raise ModelError(f"{component.name}: group_bound() may not read {what}")
+    return tuple(i for i in range(p.numel()) if ca.depends_on(bound, p[i]))
 
 
 def _vanishing_outputs(component: Component, b: ElementBuilder) -> tuple[str, ...]:

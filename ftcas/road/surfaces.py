@@ -54,6 +54,11 @@ class Road:
         """Height above the ground plane, and the surface velocity (3)."""
         return ca.SX(0.0), ca.SX.zeros(3)
 
+    def max_height(self) -> float | None:
+        """The highest the road gets anywhere and at any time (m), or None where no bound is declared: a
+        contact point above it cannot touch (the tread screens whole belt segments by it)."""
+        return None
+
     def surface(self, x, y, t, e) -> Surface:
         height, velocity = self.shape(x, y, t, e)
         scale = e.input("road_friction_scale", 1.0) if "road_friction_scale" not in e.inputs \
@@ -96,6 +101,9 @@ class _NoInputs:
 class FlatRoad(Road):
     name = "flat"
 
+    def max_height(self):
+        return 0.0
+
 
 @dataclass
 class Cleat(Road):
@@ -118,6 +126,9 @@ class Cleat(Road):
         return {"type": self.name, "x0": self.x0, "height": self.height_m, "width": self.width, "ramp": self.ramp,
                 "direction_deg": self.direction_deg}
 
+    def max_height(self):
+        return self.height_m
+
     def shape(self, x, y, t, e):
         a = math.radians(self.direction_deg)
         s = (x - self.x0) * math.cos(a) + y * math.sin(a)
@@ -135,6 +146,9 @@ class Sine(Road):
 
     def describe(self):
         return {"type": self.name, "amplitude": self.amplitude, "wavelength": self.wavelength}
+
+    def max_height(self):
+        return abs(self.amplitude)
 
     def shape(self, x, y, t, e):
         return self.amplitude * ca.sin(2 * math.pi * x / self.wavelength), ca.SX.zeros(3)
@@ -242,6 +256,9 @@ class Plank(Road):
     def describe(self):
         return {"type": self.name, "x0": self.x0, "height": self.height_m, "length": self.length, "edge": self.edge}
 
+    def max_height(self):
+        return self.height_m
+
     def shape(self, x, y, t, e):
         return self.height_m * _box(x - self.x0, 0.5 * self.length, self.edge), ca.SX.zeros(3)
 
@@ -269,6 +286,9 @@ class Pothole(Road):
         return {"type": self.name, "x0": self.x0, "depth": self.depth, "length": self.length, "width": self.width,
                 "y0": self.y0, "edge": self.edge}
 
+    def max_height(self):
+        return 0.0
+
     def shape(self, x, y, t, e):
         hole = _box(x - self.x0, 0.5 * self.length, self.edge)
         if self.width > 0:
@@ -291,6 +311,9 @@ class Ramp(Road):
     def describe(self):
         return {"type": self.name, "x0": self.x0, "height": self.height_m, "length": self.length}
 
+    def max_height(self):
+        return max(self.height_m, 0.0)
+
     def shape(self, x, y, t, e):
         return self.height_m * _smoothstep((x - self.x0) / self.length), ca.SX.zeros(3)
 
@@ -310,6 +333,9 @@ class Bump(Road):
 
     def describe(self):
         return {"type": self.name, "x0": self.x0, "height": self.height_m, "length": self.length}
+
+    def max_height(self):
+        return max(self.height_m, 0.0)
 
     def shape(self, x, y, t, e):
         s = (x - self.x0) / self.length

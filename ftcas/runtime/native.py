@@ -35,7 +35,9 @@ class KernelStruct(C.Structure):
                                           ("eval", "mass", "output", "update",
                                            "eval_work", "mass_work", "output_work", "update_work",
                                            "active", "active_work")] + [("active_margin", C.c_double)] + \
-        [(n, _fn) for n in ("residual", "residual_work", "vanishing")] + [("active_rates", C.c_int), ("active_mode", C.c_int), ("rates_read", C.c_int)]
+        [(n, _fn) for n in ("residual", "residual_work", "vanishing")] + [("active_rates", C.c_int), ("active_mode", C.c_int), ("rates_read", C.c_int),
+                                                    ("bound", _fn), ("bound_work", _fn), ("nbound_params", C.c_int),
+                                                    ("bound_params", _i)]
 
 
 class ArrayStruct(C.Structure):

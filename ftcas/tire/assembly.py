@@ -190,6 +190,12 @@ def _patterned(lay: dict, pattern, arc: float, along: int, strip_width: float, w
     return {**out, "area": lay["area"], "land": land[keep], "height_loss": loss[keep], "count": int(keep.sum())}
 
 
+def _per_segment_max(values: np.ndarray, segment: np.ndarray) -> np.ndarray:
+    """Each block's value replaced by the largest of its segment's blocks (blocks stored segment by segment)."""
+    starts = np.flatnonzero(np.r_[True, np.diff(segment) != 0])
+    return np.repeat(np.maximum.reduceat(values, starts), np.diff(np.r_[starts, len(segment)]))
+
+
 def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: bool, prefix: str = "",
               smooth: bool = False):
     v = params.values
@@ -227,12 +233,20 @@ def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: b
     psi = lateral_shape_values(params.shapes, lay["y"], v["belt_width"])
     shapes = {f"psi_{k + 1}": psi[:, k] for k in range(params.shapes)}
     shapes.update({key: lay[key] for key in ("contour_drop", "cos_contour", "sin_contour") if key in lay})
+    # per segment, for the blocks' group bound (TreadBlock._segment_bound): how far any of its blocks' tips
+    # reaches from the crown line, and its largest lateral shape values
+    drop = lay.get("contour_drop", np.zeros(len(seg)))
+    reach = np.sqrt(lay["y"] ** 2 + drop ** 2) + height
+    bound = {"segment_reach": _per_segment_max(reach * np.ones(len(seg)), seg), "segment_angle": 2 * math.pi / n}
+    bound.update({f"segment_psi_max_{k + 1}": _per_segment_max(np.abs(psi[:, k]), seg) for k in range(params.shapes)})
     block_type = SmoothTreadBlock if smooth else TreadBlock
     soil = road.block_parameters(v["tread_width"]) if getattr(road, "deformable", False) else {}
     if soil:                     # soft soil: blocks in series with the soil (ftcas.tire.soil_contact)
         from .soil_contact import SoilBlock
         block_type, soil = SoilBlock, {**soil, "soil_width": v["tread_width"]}
     block_opts, block_extra = tread_thermal_wear(v, height, smooth or bool(soil))
+    if block_type is TreadBlock and road.max_height() is not None:
+        block_opts, block_extra = {**block_opts, "segment_bound": True}, {**block_extra, **bound}
     blocks = sys.add(prefix + "tread", block_type(shapes=params.shapes, belt_width=v["belt_width"],
                                                    free_rim=free_rim, road=road, **block_opts), count=lay["count"],
                      **trig, **shapes, **block_extra,

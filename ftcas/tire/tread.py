@@ -142,7 +142,38 @@ class TreadBlock(BeltComponent):
                     law=law, temperature=temperature, h=h, rim=rim, height=height, dofs=dofs, rates=rates,
                     r_base=r_base, n_base=n_base, p_base=p_base, v_base=v_base, p_tip0=p_tip0, Hx=Hx, Hy=Hy,
                     v_road=v_road, fscale=fscale, n_road=n_road, pen=pen, pen_rate=pen_rate,
-                    depth=depth, worn=worn, height_new=height_new, stiffening=stiffening)
+                    depth=depth, worn=worn, height_new=height_new, stiffening=stiffening, trig=trig, radius=radius)
+
+    def _segment_bound(self, e, g: dict, road_top: float):
+        """B: the road's highest point less a lower bound of every tip's height over the blocks of one segment
+        (nodes a and b); B <= 0 proves them all off the road. A tip is the crown point at its (xi, theta)
+        plus the cross-section's turned offset (at most sqrt(y^2 + drop^2)), the bending shapes' push along the
+        unit contour normal (at most max |a_k| max |psi_k|) and its height along the unit block normal
+        (parameter ``segment_reach``: the segment's largest sqrt(y^2 + drop^2) + height). The crown point's
+        global height: rim z + (radius + w) g(theta) + u h(theta) + v (R e_y)_z, g and h the rotation's third
+        row on unit vectors (|g|, |h| <= |row|, 1 for a rotation), w between the two nodes' values, g(theta) on
+        the segment at least the smaller end value less |row| segment_angle^2 / 8 (its second derivative is -g:
+        the linear interpolation's error bound). Offsets count with |row| in the vertical."""
+        a, b, rim, radius = g["a"], g["b"], g["rim"], g["radius"]
+        reach = e.parameter("segment_reach", 1.0, unit="m", min=0.0,
+                            doc="largest sqrt(y^2 + contour_drop^2) + height of the segment's blocks")
+        angle = e.parameter("segment_angle", 1.0, positive=True, doc="angle between the segment's nodes")
+        vertical = lambda vec: rim.to_global(vec)[2]                       # noqa: E731
+        # the rotation's third row: a unit vector for a proper rotation, its length taken as it comes
+        row = ca.norm_2(ca.vertcat(*[vertical(ca.DM(unit)) for unit in ([1, 0, 0], [0, 1, 0], [0, 0, 1])]))
+        g_low = ca.fmin(vertical(basis(None, g["trig"]["theta_a"])[2]),
+                        vertical(basis(None, g["trig"]["theta_b"])[2])) - row * angle ** 2 / 8
+        w_low, w_high = ca.fmin(a.q[2], b.q[2]), ca.fmax(a.q[2], b.q[2])
+        # (radius + w) g over w in [w_low, w_high] and g in [g_low, |row|]: bilinear, least at a corner
+        corners = [(radius + w) * gg for w in (w_low, w_high) for gg in (g_low, row)]
+        crown = ca.fmin(ca.fmin(corners[0], corners[1]), ca.fmin(corners[2], corners[3]))
+        largest = lambda i: ca.fmax(ca.fabs(a.q[i]), ca.fabs(b.q[i]))     # noqa: E731
+        bends = sum(largest(4 + k) * e.parameter(f"segment_psi_max_{k + 1}", 1.0, min=0.0,
+                                                 doc=f"largest |psi_{k + 1}| of the segment's blocks")
+                    for k in range(self.shapes))
+        lowest = (rim.position[2] + crown - row * largest(0) - largest(1) * ca.fabs(vertical(ca.DM([0, 1, 0])))
+                  - row * (reach + bends))
+        return road_top - lowest
 
     def _apply_road_force(self, e, g: dict, f_n, f_tip):
         """Road on block: normal push, and the tip's pull back along the road. The block is a lever
@@ -196,6 +227,11 @@ class TreadBlock(BeltComponent):
         # (the outputs but the tip's position vanish too: a block off the road and not touching in the
         # last step has no force, and its kept friction power was reset with its contact mode)
         e.active_when(pen, margin=5e-3, vanishing=VANISHING_OUTPUTS, active_if=in_contact_prev)
+        # option segment_bound (ftcas.tire.assembly.add_tread gives it with the per-segment parameters): screen
+        # a far segment's blocks with one bound, on roads that declare their highest point
+        road_top = self.options["road"].max_height()
+        if self.options.get("segment_bound") and road_top is not None:
+            e.group_bound(self._segment_bound(e, g, road_top))
         f_n = ca.if_else(contact, ca.fmax(c_n * pen + c_n3 * pen ** 3 + d_n * pen_rate, 0.0), 0.0)
 
         x_base = p_tip0[:2]
