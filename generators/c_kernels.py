@@ -21,7 +21,7 @@ def kernel_source(model: FlatModel) -> str:
     cg = ca.CodeGenerator("ftcas_kernels.c", {"casadi_int": "int", "with_header": False, "with_mem": False,
                                                "verbose": False, "indent": 2})
     for kernel in model.kernels:
-        for fn in kernel.functions():
+        for fn in kernel.c_functions():     # p extended by the parameter-only values (Kernel.c_params)
             cg.add(fn)
     body = cg.dump()
     table = ['', '#include "ftcas_runtime.h"', '']

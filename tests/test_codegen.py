@@ -316,3 +316,76 @@ def test_group_bound_declaration_errors(what, message):
         s = System(f"bad_bound_{what}")
         s.add("stop", BadBound(what=what))
         s.flatten()
+
+
+class Bar(Component):
+    """A bar to ground of axial stiffness EA (N) and length L (m), L = 0 meaning none: the parameter-only
+    EA / L is infinite where the if_else leaves it unused."""
+
+    def define(self, e):
+        ea = e.parameter("axial_stiffness", 1.0, unit="N", positive=True)
+        length = e.parameter("length", 0.0, unit="m", min=0.0)
+        x = e.port("x")
+        force = ca.if_else(length > 0, ea / length * x.q, 0.0)
+        e.apply(x, -force)
+        e.output("force", force)
+
+
+def test_parameter_only_values_are_computed_once_per_element():
+    """The C functions read the parameter-only subexpressions (a node's cos(theta), EA / L) from the element's
+    data instead of computing them in every call: the same values as the symbolic functions on the tire's
+    kernels, no trigonometry left in the belt's per-iteration residuals, an infinite value written as valid
+    C, and a mass on a bar oscillating at sqrt(EA / (L m))."""
+    from ftcas.generators.c_model_data import standalone_sources
+    from ftcas.modeling.kernel import ARG_NAMES
+    from ftcas.modeling.system import System
+    from ftcas.runtime.build import build_shared
+    from ftcas.tire.model import Tire
+
+    s = System("bar_oscillator")
+    mass = s.add("mass", PointMass(), m=1.0)
+    bars = s.add("bar", Bar(), count=2, axial_stiffness=2e3, length=np.array([0.2, 0.0]))
+    for e in range(2):
+        s.connect(bars.port("x")[e], mass.port("x"))
+    flat = s.flatten()
+    lay = next(lay for lay in flat.arrays if lay.name == "bar")
+    extended = lay.kernel.c_params(lay.params)
+    assert 1e4 in extended[0] and np.isinf(extended[1]).any()
+    assert "INFINITY" in standalone_sources(flat)["ftcas_model_data.c"]
+    build_shared(standalone_sources(flat), "bar_oscillator_data")      # compiles as C
+    inst = compile_model(flat).instance()
+    inst.reset(x=np.array([1e-3]))
+    inst.initialize()
+    h = 2e-5
+    result = inst.simulate(int(round(2 * np.pi / 100.0 / h)), h)                 # one period of omega = 100
+    t = h * np.arange(1, result.x.shape[0] + 1)
+    np.testing.assert_allclose(result.x[:, 0], 1e-3 * np.cos(100.0 * t), atol=2e-6)
+
+    tire = Tire.from_file("models/passenger_205_55R16.tir", segments=24, shapes=2, blocks=15, strips=3)
+    rng = np.random.default_rng(5)
+    hoisted = set()
+    for lay in tire.flat.arrays:
+        k = lay.kernel
+        extended = k.c_params(lay.params)
+        for fn, c_fn in zip(k.functions(), k.c_functions()):
+            for e in (0, lay.count - 1):
+                args = [rng.normal(scale=0.01, size=fn.size1_in(i)) for i in range(fn.n_in())]
+                args[ARG_NAMES.index("m")] = modes = tire.flat.mode_start[
+                    lay.mode_off + e * len(k.mode_names): lay.mode_off + (e + 1) * len(k.mode_names)]
+                args[ARG_NAMES.index("u")] = tire.inputs()[lay.umap]
+                args[ARG_NAMES.index("c")] = np.array([1.0, 2e3, 4e6, 1.0, 1.0, 2.5e-4])
+                args[ARG_NAMES.index("p")] = lay.params[e]
+                want = fn.call(args)
+                args[ARG_NAMES.index("p")] = extended[e]
+                got = c_fn.call(args)
+                for a, b in zip(want, got):
+                    a, b = np.asarray(a).ravel(), np.asarray(b).ravel()
+                    np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(a).max(initial=0.0)),
+                                               err_msg=f"{lay.name} {fn.name()} element {e} (modes {modes})")
+        if k.derive is not None:
+            hoisted.add(lay.name)
+            residual = k.c_funcs[k.residual.name()]
+            ops = {residual.instruction_id(i) for i in range(residual.n_instructions())}
+            if lay.name in ("belt", "link", "joint"):
+                assert not ops & {ca.OP_SIN, ca.OP_COS}, f"{lay.name}: trigonometry of parameters in every call"
+    assert {"belt", "link", "joint", "tread"} <= hoisted

@@ -20,7 +20,10 @@ and the functions are
     active: (optional) > 0 where the element contributes at all; the step skips the others
 
 The generated C calls them once per element and scatters through fixed index maps, so the
-code size does not depend on the number of elements.
+code size does not depend on the number of elements. Its versions of the functions (``c_functions``)
+read an extended parameter vector, p followed by the values of the functions' parameter-only
+subexpressions (a node's cos(theta), a stiffness times a length...): ``c_params`` computes those once
+per element when the model data is written, instead of once per call in every Newton iteration.
 """
 from __future__ import annotations
 
@@ -72,6 +75,8 @@ class Kernel:
     active_rates: bool = False        # the activity check reads velocities or accelerations
     active_mode: int = -1             # index of a mode that makes the element active where > 0.5, -1: none
     rates_read: int = 3               # what any of its functions reads: 1 velocities, 2 accelerations (bits)
+    c_funcs: dict | None = None       # name -> the function as compiled to C: arguments with p extended
+    derive: ca.Function | None = None  # p -> the parameter-only values that extend it (None: none)
 
     @property
     def has_activity(self) -> bool:
@@ -97,6 +102,22 @@ class Kernel:
     def functions(self) -> list[ca.Function]:
         return [self.eval, self.mass, self.output, self.update, self.residual] + \
             ([self.active] if self.active is not None else []) + ([self.bound] if self.bound is not None else [])
+
+    def c_functions(self) -> list[ca.Function]:
+        """The functions as the C calls them (same order as :meth:`functions`): p extended by
+        :meth:`c_params`."""
+        if self.c_funcs is None:
+            return self.functions()
+        return [self.c_funcs[f.name()] for f in self.functions()]
+
+    def c_params(self, params: np.ndarray) -> np.ndarray:
+        """count x np parameters -> count x (np + derived): each element's row followed by the values of
+        the parameter-only subexpressions, as the C functions read them."""
+        params = np.ascontiguousarray(params, dtype=float)
+        if self.derive is None or params.shape[0] == 0:
+            return params
+        derived = np.asarray(self.derive.map(params.shape[0])(params.T)).reshape(-1, params.shape[0]).T
+        return np.ascontiguousarray(np.hstack([params, derived]))
 
 
 def _local_layout(b: ElementBuilder) -> list[LocalVar]:
@@ -180,30 +201,39 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         updates.append(b.mode_updates.get(name, sym))
     updates = ca.vertcat(*updates) if updates else ca.SX(0, 1)
 
-    def function(name, outs, out_names):
-        # common subexpressions found once (SX does not share repeated ones by itself: a belt joint's
-        # Jacobian 1919 -> 1076 instructions)
-        outs = [ca.cse(o) for o in outs]
+    def function(name, outs, out_names, arguments=args):
+        # common subexpressions found once, across the outputs too (SX does not share repeated ones by
+        # itself: a belt joint's Jacobian 1919 -> 1076 instructions; a tread block's r and J 7741 -> 7080)
+        outs = ca.cse(list(outs))
         try:
-            return ca.Function(f"{prefix}_{name}", args, outs, list(ARG_NAMES), out_names)
+            return ca.Function(f"{prefix}_{name}", arguments, outs, list(ARG_NAMES), out_names)
         except RuntimeError as exc:
             free = str(exc).split("free variables:")[-1].strip() if "free" in str(exc) else str(exc)
             raise ModelError(f"{component.name}: its equations use symbols it did not declare ({free[:200]}); "
                              "declare them with parameter(), input(), dof(), port()...") from None
 
+    exprs = {"eval": ([r, jac], ["r", "J"]), "mass": ([mass], ["M"]), "output": ([outputs], ["y"]),
+             "update": ([updates], ["m_next"]), "residual": ([r], ["r"])}
+    if b.activity is not None:
+        exprs["active"] = ([b.activity], ["active"])
+    if b.activity_group_bound is not None:
+        exprs["bound"] = ([b.activity_group_bound], ["bound"])
+    c_funcs, derive = _hoisted(prefix, exprs, args, function)
+
     return Kernel(
+        c_funcs=c_funcs, derive=derive,
         component=component, builder=b, local=local, nq=nq, nz=nz, nw=nw,
         param_names=list(b.parameters), input_names=list(b.inputs), mode_names=list(b.modes),
         output_names=list(b.outputs),
-        eval=function("eval", [r, jac], ["r", "J"]),
+        eval=function("eval", *exprs["eval"]),
         # the residual alone: the Newton iterations that keep their factors need no Jacobian, which
         # is most of the work (a tread block: about 1000 of 10 700 instructions)
-        residual=function("residual", [r], ["r"]),
-        mass=function("mass", [mass], ["M"]),
-        output=function("output", [outputs], ["y"]),
-        update=function("update", [updates], ["m_next"]),
-        active=function("active", [b.activity], ["active"]) if b.activity is not None else None,
-        bound=function("bound", [b.activity_group_bound], ["bound"]) if b.activity_group_bound is not None else None,
+        residual=function("residual", *exprs["residual"]),
+        mass=function("mass", *exprs["mass"]),
+        output=function("output", *exprs["output"]),
+        update=function("update", *exprs["update"]),
+        active=function("active", *exprs["active"]) if "active" in exprs else None,
+        bound=function("bound", *exprs["bound"]) if "bound" in exprs else None,
         bound_params=_bound_params(component, b, v, acc, m, p),
         active_margin=b.activity_margin,
         vanishing=_vanishing_outputs(component, b),
@@ -212,6 +242,30 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         rates_read=_rates_read(nq, v, acc, [r, jac, mass, outputs, updates] + ([b.activity] if b.activity is not None
                                                                                  else [])),
     )
+
+
+def _hoisted(prefix: str, exprs: dict, args: list, function):
+    """The C versions of the kernel's functions: every subexpression that depends on parameters alone
+    becomes an extra parameter (p extended by them, the same extension for all functions), and
+    ``derive`` computes those from p. (None, None) where there is nothing to take out."""
+    p = args[ARG_NAMES.index("p")]
+    names = list(exprs)
+    flat = [e for name in names for e in exprs[name][0]]
+    if not p.numel():
+        return None, None
+    ret, symbols, values = ca.extract_parametric(flat, p)
+    if not symbols:
+        return None, None
+    extended = list(args)
+    extended[ARG_NAMES.index("p")] = ca.vertcat(p, *symbols)
+    c_funcs, k = {}, 0
+    for name in names:
+        outs, out_names = exprs[name]
+        fn = function(name, ret[k:k + len(outs)], out_names, extended)
+        c_funcs[fn.name()] = fn
+        k += len(outs)
+    derive = ca.Function(f"{prefix}_derive", [p], [ca.cse(ca.vertcat(*values))], ["p"], ["derived"])
+    return c_funcs, derive
 
 
 def _rates_read(nq: int, v, acc, expressions) -> int:

@@ -147,11 +147,12 @@ class CompiledModel:
             a.kernel = lay.kernel_index
             a.count = lay.count
             a.nq, a.nz, a.nw = k.nq, k.nz, k.nw
-            a.nmode, a.nu, a.np, a.ny = len(k.mode_names), len(k.input_names), len(k.param_names), len(k.output_names)
+            params = hold(k.c_params(lay.params))      # with the parameter-only values the C functions read
+            a.nmode, a.nu, a.np, a.ny = len(k.mode_names), len(k.input_names), params.shape[1], len(k.output_names)
             a.nnz_jac, a.nnz_mass = lay.jac_pos.shape[1], lay.mass_pos.shape[1]
             a.xmap, a.umap = _ip(hold(lay.xmap)), _ip(hold(lay.umap))
             a.mode_off, a.y_off = lay.mode_off, lay.y_off
-            a.params = _dp(hold(lay.params))
+            a.params = _dp(params)
             a.jac_pos, a.mass_pos = _ip(hold(lay.jac_pos)), _ip(hold(lay.mass_pos))
         m = ModelStruct()
         m.abi_version = ABI_VERSION
