@@ -28,6 +28,8 @@ struct ftcas_instance {
   double* y_all;                      /* per-element outputs when the caller records only global ones */
   unsigned char* far;                 /* per element of screened arrays: out of reach for this step */
   unsigned char* far_prev;            /* ... and for the step before: such elements need no mode update */
+  int* near;                          /* per screened array, from far_off: the elements not far, in order ... */
+  int* near_count;                    /* ... and how many (per array): the iterations visit these alone */
   double* act_last;                   /* per element of screened arrays: its activity when last looked at */
   unsigned char* group_head;          /* per element of screened arrays with a group bound: first of its group */
   int act_valid;                      /* act_last is of the state the last accepted step ended at */
@@ -80,7 +82,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->far); free(s->far_prev); free(s->act_last); free(s->group_head); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->group_head); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s);
 }
@@ -225,11 +227,14 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
     const int nx = a->nq + a->nz + a->nw;
     const ftcas_kernel* k = &m->kernels[a->kernel];
     const int skips = k->active != 0;
-    const unsigned char* far = s->screening && s->far_off[ia] >= 0 ? s->far + s->far_off[ia] : NULL;
+    /* while screening, the elements not screened out at the start of the step, from their list (a scan of
+     * the far marks costs as much as the few near elements of a tread: 900 marks, five times a step) */
+    const int* near = s->screening && s->far_off[ia] >= 0 ? s->near + s->far_off[ia] : NULL;
+    const int visits = near ? s->near_count[ia] : a->count;
     double* act_last = s->far_off[ia] >= 0 ? s->act_last + s->far_off[ia] : NULL;
     gather_inputs(s, a, u);
-    for (int e = 0; e < a->count; ++e) {
-      if (far && far[e]) continue;    /* screened out at the start of the step */
+    for (int j_visit = 0; j_visit < visits; ++j_visit) {
+      const int e = near ? near[j_visit] : j_visit;
       gather(s, a, e, x, v, acc);
       if (skips) {
         double act = 1.0;
@@ -241,11 +246,17 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
       if (call(s, a, e, jac ? K_EVAL : K_RESIDUAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
         return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
       const int* xm = a->xmap + (size_t)e * nx;
+      /* x * 0 is NaN exactly for Inf / NaN: one test per element instead of a branch per entry */
+      double nonfinite = 0.0;
       for (int j = 0; j < nx; ++j) {
-        if (!isfinite(s->rloc[j]))
-          return fail(s, FTCAS_ERR_KERNEL, "non-finite residual in element %s[%d] (local variable %d) at t=%.9g",
-                      a->name, e, j, t);
+        nonfinite += s->rloc[j] * 0.0;
         if (xm[j] >= 0) r[xm[j]] += s->rloc[j];
+      }
+      if (nonfinite != nonfinite) {
+        int j = 0;
+        while (j < nx - 1 && isfinite(s->rloc[j])) ++j;
+        return fail(s, FTCAS_ERR_KERNEL, "non-finite residual in element %s[%d] (local variable %d) at t=%.9g",
+                    a->name, e, j, t);
       }
       if (jac) {
         const int* jp = a->jac_pos + (size_t)e * a->nnz_jac;
@@ -274,11 +285,15 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
     const double margin = k->active_margin;
     unsigned char* far = s->far + s->far_off[ia];
     double* act_last = s->act_last + s->far_off[ia];
+    int* near = s->near + s->far_off[ia];
     if (mark && s->act_valid) {
+      int n_near = 0;
       for (int e = 0; e < a->count; ++e) {
         far[e] = act_last[e] < -margin;
         *count += far[e];
+        if (!far[e]) near[n_near++] = e;
       }
+      s->near_count[ia] = n_near;
       continue;
     }
     const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
@@ -298,6 +313,12 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
         far[e] = 0;
         (*count)++;
       }
+    }
+    if (mark) {
+      int n_near = 0;
+      for (int e = 0; e < a->count; ++e)
+        if (!far[e]) near[n_near++] = e;
+      s->near_count[ia] = n_near;
     }
   }
   return FTCAS_OK;
@@ -424,6 +445,9 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     }
     s->far = (unsigned char*)calloc(nfar ? nfar : 1, 1);
     s->far_prev = (unsigned char*)calloc(nfar ? nfar : 1, 1);
+    s->near = (int*)calloc(nfar ? nfar : 1, sizeof(int));
+    s->near_count = (int*)calloc(m->narrays ? m->narrays : 1, sizeof(int));
+    if (!s->near || !s->near_count) ok = 0;
     s->act_last = dalloc(nfar, &ok);
     /* groups of a group bound: consecutive elements with the same local variables and bound parameters */
     s->group_head = (unsigned char*)calloc(nfar ? nfar : 1, 1);
