@@ -333,7 +333,7 @@ def test_segment_bound_proves_every_block_of_a_segment_off_the_road():
     two nodes deflected by up to 30 mm radially, 10 mm along and across, 0.15 rad of torsion and 8 mm of
     lateral bending, the rim turned to any spin angle, up to 12 deg of camber and 5 deg of toe, at heights
     that put the segment from well clear of the road to pressed into it. Never B <= 0 with a block on the
-    road, and the bound is useful: most segments clear of the road by more than 10 cm are proven clear."""
+    road, and the bound is useful: most segments clear of the road by more than 5 cm are proven clear."""
     tire = Tire(Tire.from_file(PASSENGER, segments=60, shapes=3, blocks=15, strips=5).params, name="bound_cleat",
                 road=Cleat(x0=0.0, height_m=0.01, width=0.02))
     arr = next(a for a in tire.flat.arrays if a.name == "tread")
@@ -344,7 +344,7 @@ def test_segment_bound_proves_every_block_of_a_segment_off_the_road():
     u0 = tire.flat.input_defaults[arr.umap].copy()
     rng = np.random.default_rng(3)
     radius = tire.unloaded_radius
-    proven = clear = clear_proven = 0
+    proven = clear = clear_proven = near = near_proven = 0
     for _ in range(3000):
         seg = int(rng.integers(60))
         q = np.zeros(k.nq)
@@ -370,7 +370,13 @@ def test_segment_bound_proves_every_block_of_a_segment_off_the_road():
         if pens.max() < -0.1:
             clear += 1
             clear_proven += bound <= 0
+        elif pens.max() < -0.05:
+            near += 1
+            near_proven += bound <= 0
     assert proven > 1000 and clear > 500 and clear_proven > 0.8 * clear, (proven, clear, clear_proven)
+    # along the section's own axes the shoulders' lateral offset counts with the torsion and camber: segments
+    # 5-10 cm off the road are proven too (with the offsets counted in any direction: 34 of 150)
+    assert near > 100 and near_proven > 0.8 * near, (near, near_proven)
 
 
 def test_segment_bound_leaves_the_rolling_tire_the_same_bits():

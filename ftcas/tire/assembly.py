@@ -234,10 +234,15 @@ def add_tread(sys: System, params: StructureParameters, nodes, road, free_rim: b
     shapes = {f"psi_{k + 1}": psi[:, k] for k in range(params.shapes)}
     shapes.update({key: lay[key] for key in ("contour_drop", "cos_contour", "sin_contour") if key in lay})
     # per segment, for the blocks' group bound (TreadBlock._segment_bound): how far any of its blocks' tips
-    # reaches from the crown line, and its largest lateral shape values
+    # reaches from the crown line (in any direction, and along the section's lateral and radial directions
+    # apart), and its largest lateral shape values
     drop = lay.get("contour_drop", np.zeros(len(seg)))
+    ones = np.ones(len(seg))
     reach = np.sqrt(lay["y"] ** 2 + drop ** 2) + height
-    bound = {"segment_reach": _per_segment_max(reach * np.ones(len(seg)), seg), "segment_angle": 2 * math.pi / n}
+    bound = {"segment_reach": _per_segment_max(reach * ones, seg), "segment_angle": 2 * math.pi / n,
+             "segment_y_max": _per_segment_max(np.abs(lay["y"]) * ones, seg),
+             "segment_drop_max": _per_segment_max(np.abs(drop) * ones, seg),
+             "segment_height_max": _per_segment_max(height * ones, seg)}
     bound.update({f"segment_psi_max_{k + 1}": _per_segment_max(np.abs(psi[:, k]), seg) for k in range(params.shapes)})
     block_type = SmoothTreadBlock if smooth else TreadBlock
     soil = road.block_parameters(v["tread_width"]) if getattr(road, "deformable", False) else {}

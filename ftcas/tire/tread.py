@@ -153,7 +153,12 @@ class TreadBlock(BeltComponent):
         global height: rim z + (radius + w) g(theta) + u h(theta) + v (R e_y)_z, g and h the rotation's third
         row on unit vectors (|g|, |h| <= |row|, 1 for a rotation), w between the two nodes' values, g(theta) on
         the segment at least the smaller end value less |row| segment_angle^2 / 8 (its second derivative is -g:
-        the linear interpolation's error bound). Offsets count with |row| in the vertical."""
+        the linear interpolation's error bound). Offsets count with |row| in the vertical, or, where that is
+        less, along the section's turned axes apart: the base's offset from the crown point is
+        (y sin beta - drop cos beta) e_r + (y cos beta + drop sin beta) e_y (section_point), with |sin beta| <=
+        |beta| <= the nodes' largest |beta| (interpolated between them), so its height is at least
+        -(Y beta + D) |row| - (Y + D beta) |(R e_y)_z| for Y, D the segment's largest |y|, |drop|: on a tire
+        upright on the road the shoulders' 80 mm of lateral offset then count with beta instead of 1."""
         a, b, rim, radius = g["a"], g["b"], g["rim"], g["radius"]
         reach = e.parameter("segment_reach", 1.0, unit="m", min=0.0,
                             doc="largest sqrt(y^2 + contour_drop^2) + height of the segment's blocks")
@@ -171,8 +176,15 @@ class TreadBlock(BeltComponent):
         bends = sum(largest(4 + k) * e.parameter(f"segment_psi_max_{k + 1}", 1.0, min=0.0,
                                                  doc=f"largest |psi_{k + 1}| of the segment's blocks")
                     for k in range(self.shapes))
-        lowest = (rim.position[2] + crown - row * largest(0) - largest(1) * ca.fabs(vertical(ca.DM([0, 1, 0])))
-                  - row * (reach + bends))
+        lateral_z = ca.fabs(vertical(ca.DM([0, 1, 0])))                # |(R e_y)_z|: sin(camber) and the like
+        y_max = e.parameter("segment_y_max", 1.0, unit="m", min=0.0, doc="largest |y| of the segment's blocks")
+        drop_max = e.parameter("segment_drop_max", 1.0, unit="m", min=0.0, doc="their largest |contour_drop|")
+        height_max = e.parameter("segment_height_max", 1.0, unit="m", min=0.0, doc="their largest height")
+        beta = ca.fmin(largest(3), 1.0)
+        any_direction = row * (reach + bends)
+        section_axes = row * (y_max * beta + drop_max + height_max + bends) + (y_max + drop_max * beta) * lateral_z
+        lowest = (rim.position[2] + crown - row * largest(0) - largest(1) * lateral_z
+                  - ca.fmin(any_direction, section_axes))
         return road_top - lowest
 
     def _apply_road_force(self, e, g: dict, f_n, f_tip):
