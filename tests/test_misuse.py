@@ -54,6 +54,60 @@ def test_rim_flange_force_is_the_sum_of_its_penetrated_points(depth):
     assert g["hub_force_x"] == pytest.approx(-0.5 * expected * 2.0 / math.hypot(2.0, CREEP_SPEED), rel=1e-12)
 
 
+def test_rim_flange_bound_proves_a_whole_flange_off_the_road():
+    """On a road that declares its highest point (here a 10 mm cleat), the flange points declare one bound per
+    flange (RimRoadContact's group bound): B <= 0 leaves all 72 points of that flange off the road, so a rolling
+    tire's check is two calls a step instead of 144. Checked against every point's own penetration for 2000
+    rim poses: any spin angle, camber up to 30 deg, toe up to 10 deg, the rim centre from 5 cm below the
+    flange radius to 15 cm above it, over and beside the cleat; and the bound proves the flanges of a tire
+    rolling at its loaded radius clear."""
+    from ftcas.road import Cleat
+
+    sys_ = System("flange_bound")
+    sys_.add("dummy", PointMass())
+    n, radius, width = 72, 0.2207, 0.165
+    theta = np.tile(2 * math.pi * np.arange(n) / n, 2)
+    arr = sys_.add("rim_road", RimRoadContact(road=Cleat(x0=0.0, height_m=0.01, width=0.02)), count=2 * n,
+                   cos_theta=np.cos(theta), sin_theta=np.sin(theta), y=np.repeat([-width / 2, width / 2], n),
+                   radius=radius, stiffness=1e6)
+    flat = sys_.flatten()
+    lay = next(a for a in flat.arrays if a.name == "rim_road")
+    k = lay.kernel
+    assert k.bound is not None and {k.param_names[i] for i in k.bound_params} == {"radius", "y"}
+    names = [flat.input_names[i] for i in lay.umap]
+    rng = np.random.default_rng(11)
+    proven = touching = 0
+    for trial in range(2000):
+        camber, toe, spin = rng.uniform(-0.52, 0.52), rng.uniform(-0.17, 0.17), rng.uniform(0, 2 * math.pi)
+        cz, sz, cx, sx, cy, sy = math.cos(toe), math.sin(toe), math.cos(camber), math.sin(camber), \
+            math.cos(spin), math.sin(spin)
+        rot = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]]) @ np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]]) \
+            @ np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+        u = flat.input_defaults[lay.umap].copy()
+        values = {"rim_pos_x": rng.uniform(-0.3, 0.3), "rim_pos_z": radius + rng.uniform(-0.05, 0.15)}
+        values.update({f"rim_rot_{i + 1}{j + 1}": rot[i, j] for i in range(3) for j in range(3)})
+        for key, value in values.items():
+            u[names.index(key)] = value
+        for flange in (0, 1):
+            params = lay.params[flange * n:(flange + 1) * n]
+            args = lambda p: [[], [], [], [], [], [], u, p, 0.0, [1, 1, 1, 1, 1, 2.5e-4]]  # noqa: E731
+            bound = float(k.bound(*args(params[0])))
+            pens = np.array([float(k.active(*args(p))) for p in params])
+            touching += pens.max() > 0
+            if bound <= 0:
+                proven += 1
+                assert pens.max() <= 0.0, (trial, flange, bound, pens.max())
+    assert proven > 1000 and touching > 500, (proven, touching)
+    # rolling at a loaded radius of 0.29 m, upright: both flanges proven clear
+    u = flat.input_defaults[lay.umap].copy()
+    u[names.index("rim_pos_z")] = 0.29
+    for name, value in spin_inputs(0.0).items():
+        if name in names and name.startswith("rim_rot"):
+            u[names.index(name)] = value
+    for flange in (0, 1):
+        assert float(k.bound([], [], [], [], [], [], u, lay.params[flange * n], 0.0, [1, 1, 1, 1, 1, 0])) < 0
+
+
 @pytest.fixture(scope="module")
 def misuse_runs():
     params, _ = load(TIRE)
