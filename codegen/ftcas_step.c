@@ -285,36 +285,33 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
     const double margin = k->active_margin;
     unsigned char* far = s->far + s->far_off[ia];
     double* act_last = s->act_last + s->far_off[ia];
-    int* near = s->near + s->far_off[ia];
     if (mark && s->act_valid) {
-      int n_near = 0;
       for (int e = 0; e < a->count; ++e) {
         far[e] = act_last[e] < -margin;
         *count += far[e];
-        if (!far[e]) near[n_near++] = e;
       }
-      s->near_count[ia] = n_near;
-      continue;
-    }
-    const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
-    group_bound gb = {0, 0.0};
-    gather_inputs(s, a, u);
-    for (int e = 0; e < a->count; ++e) {
-      if (heads && heads[e]) gb.valid = 0;
-      if (!mark && !far[e]) continue;
-      double act;
-      const int st = screened_activity(s, a, k, e, heads ? &gb : NULL, x, v, acc, modes, t, c, &act);
-      if (st) return st;
-      act_last[e] = act;
-      if (mark) {
-        far[e] = act < -margin;
-        *count += far[e];
-      } else if (act > 0.0) {
-        far[e] = 0;
-        (*count)++;
+    } else {
+      const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
+      group_bound gb = {0, 0.0};
+      gather_inputs(s, a, u);
+      for (int e = 0; e < a->count; ++e) {
+        if (heads && heads[e]) gb.valid = 0;
+        if (!mark && !far[e]) continue;
+        double act;
+        const int st = screened_activity(s, a, k, e, heads ? &gb : NULL, x, v, acc, modes, t, c, &act);
+        if (st) return st;
+        act_last[e] = act;
+        if (mark) {
+          far[e] = act < -margin;
+          *count += far[e];
+        } else if (act > 0.0) {
+          far[e] = 0;
+          (*count)++;
+        }
       }
     }
-    if (mark) {
+    if (mark) {                       /* the iterations' list of the elements left in */
+      int* near = s->near + s->far_off[ia];
       int n_near = 0;
       for (int e = 0; e < a->count; ++e)
         if (!far[e]) near[n_near++] = e;

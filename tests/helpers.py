@@ -2,6 +2,8 @@
 import math
 from pathlib import Path
 
+import numpy as np
+
 from ftcas.io.model_files import load_system
 from ftcas.modeling.elements import PointMass, SpringDamper
 from ftcas.modeling.system import System
@@ -55,3 +57,12 @@ def assert_user_error(proc):
     assert proc.returncode == 2, proc.stderr
     assert "error" in proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout
+
+
+def rim_rotation(toe: float, camber: float, spin: float):
+    """Rim to global rotation (rows): toe about z, camber about x, spin about the rim's y axis."""
+    cz, sz, cx, sx, cy, sy = (f(a) for a in (toe, camber, spin) for f in (math.cos, math.sin))
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    return rz @ rx @ ry

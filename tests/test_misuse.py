@@ -14,7 +14,7 @@ from ftcas.tire.misuse import CREEP_SPEED, RimRoadContact
 from ftcas.tire.parameters import load
 from ftcas.tire.rim import spin_inputs
 
-from helpers import ROOT, ftcas
+from helpers import ROOT, ftcas, rim_rotation
 
 TIRE = ROOT / "models" / "passenger_205_55R16.tir"
 NUMERICS = dict(belt_segments=60, shape_functions=3, blocks_per_segment=16, tread_strips=8)
@@ -67,9 +67,9 @@ def test_rim_flange_bound_proves_a_whole_flange_off_the_road():
     sys_.add("dummy", PointMass())
     n, radius, width = 72, 0.2207, 0.165
     theta = np.tile(2 * math.pi * np.arange(n) / n, 2)
-    arr = sys_.add("rim_road", RimRoadContact(road=Cleat(x0=0.0, height_m=0.01, width=0.02)), count=2 * n,
-                   cos_theta=np.cos(theta), sin_theta=np.sin(theta), y=np.repeat([-width / 2, width / 2], n),
-                   radius=radius, stiffness=1e6)
+    sys_.add("rim_road", RimRoadContact(road=Cleat(x0=0.0, height_m=0.01, width=0.02)), count=2 * n,
+             cos_theta=np.cos(theta), sin_theta=np.sin(theta), y=np.repeat([-width / 2, width / 2], n),
+             radius=radius, stiffness=1e6)
     flat = sys_.flatten()
     lay = next(a for a in flat.arrays if a.name == "rim_road")
     k = lay.kernel
@@ -78,11 +78,7 @@ def test_rim_flange_bound_proves_a_whole_flange_off_the_road():
     rng = np.random.default_rng(11)
     proven = touching = 0
     for trial in range(2000):
-        camber, toe, spin = rng.uniform(-0.52, 0.52), rng.uniform(-0.17, 0.17), rng.uniform(0, 2 * math.pi)
-        cz, sz, cx, sx, cy, sy = math.cos(toe), math.sin(toe), math.cos(camber), math.sin(camber), \
-            math.cos(spin), math.sin(spin)
-        rot = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]]) @ np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]]) \
-            @ np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+        rot = rim_rotation(rng.uniform(-0.17, 0.17), rng.uniform(-0.52, 0.52), rng.uniform(0, 2 * math.pi))
         u = flat.input_defaults[lay.umap].copy()
         values = {"rim_pos_x": rng.uniform(-0.3, 0.3), "rim_pos_z": radius + rng.uniform(-0.05, 0.15)}
         values.update({f"rim_rot_{i + 1}{j + 1}": rot[i, j] for i in range(3) for j in range(3)})

@@ -11,7 +11,7 @@ from ftcas.rigs.rolling import RollingCase, free_rolling_radius, roll, trajector
 from ftcas.road import Cleat, road_from_spec
 from ftcas.tire.friction import FrictionLaw
 from ftcas.tire.model import Tire
-from helpers import ROOT
+from helpers import ROOT, rim_rotation
 
 BRUSH = ROOT / "models" / "validation" / "brush_limit.tir"
 PASSENGER = ROOT / "models" / "passenger_205_55R16.tir"
@@ -22,6 +22,14 @@ def brush_fy(alpha_deg, mu_fz, theta):
     """Pacejka ch. 3, parabolic pressure: |F_y| = mu F_z (3 L - 3 L^2 + L^3), L = theta tan(alpha) <= 1."""
     lam = min(theta * math.tan(math.radians(alpha_deg)), 1.0)
     return mu_fz * (3 * lam - 3 * lam ** 2 + lam ** 3)
+
+
+def _rolling_path(tire, case: RollingCase, n: int, h: float):
+    """The tire's deflection under LOAD and the rim's path rolling ``case`` from there for n steps of h (the
+    rim lifted by a third of the deflection over its first steps, as the rolling rigs do)."""
+    deflection = load_deflection(tire, [LOAD])[0].deflection_m
+    height = tire.unloaded_radius - deflection
+    return deflection, trajectory(tire, case, height, tire.unloaded_radius - deflection / 3, n, h)
 
 
 @pytest.fixture(scope="module")
@@ -215,15 +223,12 @@ def test_friction_power_is_part_of_the_power_the_rim_puts_in():
     stick-slip it reported 1.5-2.1 times the input power, measured)."""
     tire = Tire.from_file(PASSENGER, segments=60, shapes=3, blocks=24, strips=8)
     f = tire.flat
-    point = load_deflection(tire, [LOAD])[0]
-    height = tire.unloaded_radius - point.deflection_m
     share = {}
     for kappa in (-0.05, -0.3):
-        inst = press(tire, point.deflection_m, increments=10)
-        inst.initialize()
         n = int(0.3 / 2e-4)
-        U = trajectory(tire, RollingCase(10.0, kappa=kappa, load=LOAD), height,
-                       tire.unloaded_radius - point.deflection_m / 3, n, 2e-4)
+        deflection, U = _rolling_path(tire, RollingCase(10.0, kappa=kappa, load=LOAD), n, 2e-4)
+        inst = press(tire, deflection, increments=10)
+        inst.initialize()
         res = inst.simulate(n, 2e-4, u=U, record_x=False, record_outputs="global")
         g = {name: res.g[n // 2:, i] for i, name in enumerate(f.global_output_names)}
         col = {name: U[n // 2:, i] for i, name in enumerate(f.input_names)}
@@ -244,14 +249,11 @@ def test_inactive_blocks_outputs_vanish_and_global_sums_skip_them():
     from ftcas.tire.tread import VANISHING_OUTPUTS
     tire = Tire.from_file(PASSENGER, segments=60, shapes=3, blocks=24, strips=8)
     f = tire.flat
-    point = load_deflection(tire, [LOAD])[0]
-    height = tire.unloaded_radius - point.deflection_m
     n, h = 400, 2e-4
-    U = trajectory(tire, RollingCase(10.0, alpha_deg=2.0, load=LOAD), height,
-                   tire.unloaded_radius - point.deflection_m / 3, n, h)
+    deflection, U = _rolling_path(tire, RollingCase(10.0, alpha_deg=2.0, load=LOAD), n, h)
     runs = {}
     for mode in (True, "global"):
-        inst = press(tire, point.deflection_m, increments=10)
+        inst = press(tire, deflection, increments=10)
         inst.initialize()
         runs[mode] = inst.simulate(n, h, u=U, record_x=False, record_outputs=mode)
     assert np.array_equal(runs[True].g, runs["global"].g)
@@ -276,12 +278,9 @@ def test_rolling_step_tolerance_converges_from_one_pressed_state():
     from ftcas.errors import SimulationError
     tire = Tire(Tire.from_file(PASSENGER, segments=60, shapes=3, blocks=24, strips=8).params,
                 name="tolerance_roll", road=Cleat(x0=0.6, height_m=0.01, width=0.02))
-    point = load_deflection(tire, [LOAD])[0]
-    height = tire.unloaded_radius - point.deflection_m
     n, h = 400, 2.5e-4
-    U = trajectory(tire, RollingCase(10.0, alpha_deg=2.0, load=LOAD), height,
-                   tire.unloaded_radius - point.deflection_m / 3, n, h)
-    inst = press(tire, point.deflection_m, increments=10)
+    deflection, U = _rolling_path(tire, RollingCase(10.0, alpha_deg=2.0, load=LOAD), n, h)
+    inst = press(tire, deflection, increments=10)
     pressed = (inst.time, inst.x, inst.v, inst.modes, inst.inputs)
     wrench = [f"hub_{k}_{a}" for k in ("force", "moment") for a in "xyz"]
     runs = {}
@@ -317,15 +316,6 @@ def test_rolling_step_tolerance_converges_from_one_pressed_state():
             inst.set_newton_tolerance(*bad)
 
 
-def _rotation(toe, camber, spin):
-    """Rim to global: toe about z, camber about x, spin about the rim's y axis."""
-    cz, sz, cx, sx, cy, sy = (f(a) for a in (toe, camber, spin) for f in (math.cos, math.sin))
-    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    return rz @ rx @ ry
-
-
 def test_segment_bound_proves_every_block_of_a_segment_off_the_road():
     """The tread's group bound (TreadBlock._segment_bound): one value B per belt segment such that B <= 0
     leaves every block of that segment off the road, so the step looks at a far segment once instead of at
@@ -353,7 +343,7 @@ def test_segment_bound_proves_every_block_of_a_segment_off_the_road():
             q[node + 2] = rng.uniform(-0.03, 0.01)
             q[node + 3] = rng.uniform(-0.15, 0.15)
             q[node + 4:node + 7] = rng.uniform(-0.008, 0.008, 3)
-        rot = _rotation(rng.uniform(-0.09, 0.09), rng.uniform(-0.21, 0.21), rng.uniform(0, 2 * math.pi))
+        rot = rim_rotation(rng.uniform(-0.09, 0.09), rng.uniform(-0.21, 0.21), rng.uniform(0, 2 * math.pi))
         u = u0.copy()
         values = {"rim_pos_x": rng.uniform(-0.3, 0.3), "rim_pos_y": 0.0, "rim_pos_z": radius + rng.uniform(-0.04, 0.3)}
         values.update({f"rim_rot_{i + 1}{j + 1}": rot[i, j] for i in range(3) for j in range(3)})
@@ -393,12 +383,9 @@ def test_segment_bound_leaves_the_rolling_tire_the_same_bits():
                        (UnboundedCleat(x0=0.5, height_m=0.01, width=0.02), "cleat_by_block")):
         tire = Tire(base, name=name, road=road)
         assert (next(a for a in tire.flat.arrays if a.name == "tread").kernel.bound is None) == (road.max_height() is None)
-        point = load_deflection(tire, [LOAD])[0]
-        height = tire.unloaded_radius - point.deflection_m
         n, h = 300, 2.5e-4
-        U = trajectory(tire, RollingCase(10.0, alpha_deg=1.0, load=LOAD), height,
-                       tire.unloaded_radius - point.deflection_m / 3, n, h)
-        inst = press(tire, point.deflection_m, increments=10)
+        deflection, U = _rolling_path(tire, RollingCase(10.0, alpha_deg=1.0, load=LOAD), n, h)
+        inst = press(tire, deflection, increments=10)
         inst.initialize()
         results.append(inst.simulate(n, h, u=U, record_x=True, record_outputs=True))
     by_segment, by_block = results

@@ -249,11 +249,10 @@ def _hoisted(prefix: str, exprs: dict, args: list, function):
     becomes an extra parameter (p extended by them, the same extension for all functions), and
     ``derive`` computes those from p. (None, None) where there is nothing to take out."""
     p = args[ARG_NAMES.index("p")]
-    names = list(exprs)
-    flat = [e for name in names for e in exprs[name][0]]
     if not p.numel():
         return None, None
-    ret, symbols, values = ca.extract_parametric(flat, p)
+    names = list(exprs)
+    ret, symbols, values = ca.extract_parametric([e for name in names for e in exprs[name][0]], p)
     if not symbols:
         return None, None
     extended = list(args)

@@ -84,9 +84,8 @@ class RimRoadContact(Component):
             # all points of a flange at once (the same radius and y, any angle): their lowest is the rim centre
             # less radius |((R e_x)_z, (R e_z)_z)| (e_r = cos e_x - sin e_z) and |y| |(R e_y)_z|, and none
             # touches a road whose highest point is below that
-            vertical = lambda vec: rim.to_global(ca.DM(vec))[2]        # noqa: E731
-            lowest = (rim.position[2] - radius * ca.norm_2(ca.vertcat(vertical([1, 0, 0]), vertical([0, 0, 1])))
-                      - ca.fabs(y) * ca.fabs(vertical([0, 1, 0])))
+            lowest = (rim.position[2] - radius * ca.norm_2(ca.vertcat(rim.vertical([1, 0, 0]), rim.vertical([0, 0, 1])))
+                      - ca.fabs(y) * ca.fabs(rim.vertical([0, 1, 0])))
             e.group_bound(top - lowest)
         rim_takes(e, rim, force, r)
         e.output("contact_force", f_n)

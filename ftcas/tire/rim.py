@@ -44,6 +44,11 @@ class RimFrame:
     def to_rim(self, vec: ca.SX) -> ca.SX:
         return ca.mtimes(self.rotation.T, vec)
 
+    def vertical(self, vec) -> ca.SX:
+        """Global height (z) of rim-frame vector ``vec`` (the rotation's third row times it): what the
+        activity bounds of road contacts need."""
+        return ca.mtimes(self.rotation[2, :], ca.DM(vec) if isinstance(vec, (list, tuple)) else vec)
+
 
 def rim_frame(e, free: bool = False) -> RimFrame:
     """Declare the rim-motion inputs on element builder ``e`` and return the rim frame.

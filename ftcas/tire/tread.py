@@ -163,11 +163,10 @@ class TreadBlock(BeltComponent):
         reach = e.parameter("segment_reach", 1.0, unit="m", min=0.0,
                             doc="largest sqrt(y^2 + contour_drop^2) + height of the segment's blocks")
         angle = e.parameter("segment_angle", 1.0, positive=True, doc="angle between the segment's nodes")
-        vertical = lambda vec: rim.to_global(vec)[2]                       # noqa: E731
         # the rotation's third row: a unit vector for a proper rotation, its length taken as it comes
-        row = ca.norm_2(ca.vertcat(*[vertical(ca.DM(unit)) for unit in ([1, 0, 0], [0, 1, 0], [0, 0, 1])]))
-        g_low = ca.fmin(vertical(basis(None, g["trig"]["theta_a"])[2]),
-                        vertical(basis(None, g["trig"]["theta_b"])[2])) - row * angle ** 2 / 8
+        row = ca.norm_2(rim.rotation[2, :])
+        g_low = ca.fmin(rim.vertical(basis(None, g["trig"]["theta_a"])[2]),
+                        rim.vertical(basis(None, g["trig"]["theta_b"])[2])) - row * angle ** 2 / 8
         w_low, w_high = ca.fmin(a.q[2], b.q[2]), ca.fmax(a.q[2], b.q[2])
         # (radius + w) g over w in [w_low, w_high] and g in [g_low, |row|]: bilinear, least at a corner
         corners = [(radius + w) * gg for w in (w_low, w_high) for gg in (g_low, row)]
@@ -176,7 +175,7 @@ class TreadBlock(BeltComponent):
         bends = sum(largest(4 + k) * e.parameter(f"segment_psi_max_{k + 1}", 1.0, min=0.0,
                                                  doc=f"largest |psi_{k + 1}| of the segment's blocks")
                     for k in range(self.shapes))
-        lateral_z = ca.fabs(vertical(ca.DM([0, 1, 0])))                # |(R e_y)_z|: sin(camber) and the like
+        lateral_z = ca.fabs(rim.vertical([0, 1, 0]))                # |(R e_y)_z|: sin(camber) and the like
         y_max = e.parameter("segment_y_max", 1.0, unit="m", min=0.0, doc="largest |y| of the segment's blocks")
         drop_max = e.parameter("segment_drop_max", 1.0, unit="m", min=0.0, doc="their largest |contour_drop|")
         height_max = e.parameter("segment_height_max", 1.0, unit="m", min=0.0, doc="their largest height")
