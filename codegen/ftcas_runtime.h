@@ -131,6 +131,8 @@ typedef struct {
   int last_newton_iterations;
   double min_step;
   long long factorizations;  /* LU factorisations of the step Jacobian (each with a full Jacobian assembly) */
+  long long activity_checks; /* evaluations of an element's activity or of a group's bound (screening) */
+  long long screening_redos; /* steps redone without screening: a screened element came into action */
 } ftcas_stats;
 
 /* create / destroy: the only functions that allocate */

@@ -9,6 +9,8 @@
 #include <string.h>
 
 #define FTCAS_MAX_DEPTH 16
+/* a near element further out of action than this share of its margin leaves a step's iterations */
+#define ITERATION_DROP 0.05
 
 struct ftcas_instance {
   const ftcas_model* m;
@@ -160,6 +162,7 @@ static void gather_x(ftcas_instance* s, const ftcas_array* a, int e, const doubl
 static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const double* modes, double t,
                 const double* c, double* out0, double* out1) {
   const ftcas_kernel* k = &s->m->kernels[a->kernel];
+  if (which == K_ACTIVE || which == K_BOUND) s->stats.activity_checks++;
   ftcas_fn f = which == K_EVAL ? k->eval : which == K_MASS ? k->mass : which == K_OUTPUT ? k->output
              : which == K_UPDATE ? k->update : which == K_RESIDUAL ? k->residual : which == K_BOUND ? k->bound
              : k->active;
@@ -229,9 +232,14 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
     const int skips = k->active != 0;
     /* while screening, the elements not screened out at the start of the step, from their list (a scan of
      * the far marks costs as much as the few near elements of a tread: 900 marks, five times a step) */
-    const int* near = s->screening && s->far_off[ia] >= 0 ? s->near + s->far_off[ia] : NULL;
+    int* near = s->screening && s->far_off[ia] >= 0 ? s->near + s->far_off[ia] : NULL;
     const int visits = near ? s->near_count[ia] : a->count;
     double* act_last = s->far_off[ia] >= 0 ? s->act_last + s->far_off[ia] : NULL;
+    /* a near element found well out of action (ITERATION_DROP of its margin: the tread's 0.25 mm, some
+     * hundred times what an iteration's correction moves a block) leaves this step's iterations: it is
+     * marked far, and the check at the step's end looks at it again with the others */
+    const double drop = -ITERATION_DROP * k->active_margin;
+    int kept = 0;
     gather_inputs(s, a, u);
     for (int j_visit = 0; j_visit < visits; ++j_visit) {
       const int e = near ? near[j_visit] : j_visit;
@@ -241,8 +249,13 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
         if (!active_by_mode(k, a, modes, e) && call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
           return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
         if (act_last) act_last[e] = act;
-        if (!(act > 0.0)) continue;   /* contributes exactly nothing */
+        if (!(act > 0.0)) {           /* contributes exactly nothing */
+          if (near && act < drop) s->far[s->far_off[ia] + e] = 1;
+          else if (near) near[kept++] = e;
+          continue;
+        }
       }
+      if (near) near[kept++] = e;
       if (call(s, a, e, jac ? K_EVAL : K_RESIDUAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
         return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
       const int* xm = a->xmap + (size_t)e * nx;
@@ -264,6 +277,7 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
           if (jp[k] >= 0) jac[jp[k]] += s->jloc[k];
       }
     }
+    if (near) s->near_count[ia] = kept;
   }
   return FTCAS_OK;
 }
@@ -916,6 +930,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       s->screening = 0;
       if ((st = screen(s, 0, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, &woke))) { exhausted = 0; break; }
       if (woke) {
+        s->stats.screening_redos++;
         restore(s);
         s->no_screening = 1;
         st = step_once(s, h, u_next);

@@ -200,7 +200,7 @@ class Stop(Component):
         pen = -x.q - gap
         e.active_when(pen, margin=float(self.options.get("margin", 0.0)), vanishing="all")
         force = ca.if_else(pen > 0, k * pen, 0.0)
-        e.apply(x, -force)
+        e.apply(x, force)                                        # pen grows downwards: the force pushes up
         e.output("force", force)
 
 
@@ -228,8 +228,54 @@ def test_activity_screening_is_exact():
         runs.append((inst.simulate(400, 1e-3, record_outputs="global"), inst.stats()))
     (plain, _), (screened, stats) = runs
     assert np.array_equal(plain.x, screened.x) and np.array_equal(plain.g, screened.g)
+    assert stats["screening_redos"] > 0                          # the redo is what keeps it exact
     assert plain.output("stop_force").max() > 1000.0            # every mass hits its stop and bounces
     assert np.all(plain.x.min(axis=0) < -np.linspace(0.002, 0.03, 6))
+    assert np.all(plain.x[-1] > plain.x.min(axis=0)) and np.all(plain.x[-1] - plain.x[-2] > 0)
+
+
+def test_elements_dropped_from_the_iterations_change_no_bit():
+    """A near element found more than a twentieth of its margin out of action leaves the rest of the step's
+    iterations and is looked at again at its end with the far ones: masses on stiff cubic springs (several
+    Newton iterations a step) swing to within 0.1-0.9 mm of their stops (inside the 1 mm margin, well out of
+    action: dropped) or onto them (contact), and every state bit and contact force is the one of the run
+    without screening, with fewer activity checks."""
+    from ftcas.modeling.system import System
+
+    amplitude = 5e-3
+    gaps = amplitude + np.array([-2e-3, -0.5e-3, 0.1e-3, 0.3e-3, 0.6e-3, 0.9e-3, 4e-3, 8e-3])
+
+    def swings(margin):
+        s = System(f"swings_{int(margin * 1e6)}")
+        masses = s.add("mass", PointMass(), count=len(gaps), m=0.2)
+        springs = s.add("spring", SpringDamper(), count=len(gaps), k=2e4, k3=4e9)
+        stops = s.add("stop", Stop(margin=margin), count=len(gaps), gap=gaps, k=5e5)
+        s.ground(springs.port("a"))
+        s.connect(springs.port("b"), masses.port("x"))
+        s.connect(stops.port("x"), masses.port("x"))
+        s.output("stop_force", stops, "force")
+        return s.flatten()
+
+    runs = []
+    for margin in (0.0, 1e-3):
+        inst = compile_model(swings(margin)).instance()
+        inst.reset(x=amplitude * np.ones(len(gaps)), v=np.zeros(len(gaps)))      # let go above: swings to -5 mm
+        inst.initialize()
+        inst.set_newton_tolerance(1e-10)
+        runs.append((inst.simulate(600, 2e-4, record_outputs=["stop_force"]), inst.stats()))
+    (plain, plain_stats), (screened, stats) = runs
+    assert np.array_equal(plain.x, screened.x) and np.array_equal(plain.g, screened.g)
+    assert plain_stats["newton_iterations"] >= 3 * plain_stats["steps"]     # the iterations the drop spares
+    closest = plain.x.min(axis=0) + gaps                       # > 0: the mass stayed this far from its stop
+    assert np.all(closest[:2] < 0) and np.all((closest[2:6] > 5e-5) & (closest[2:6] < 1e-3))
+    # the two that touch press in as deep as the swing's energy takes them: U(A) = U(-gap - pen) + k pen^2 / 2
+    from scipy.optimize import brentq
+    spring_energy = lambda x: 0.5 * 2e4 * x ** 2 + 0.25 * 4e9 * x ** 4
+    for i in (0, 1):
+        deepest = brentq(lambda pen: spring_energy(-gaps[i] - pen) + 0.5 * 5e5 * pen ** 2 - spring_energy(amplitude),
+                         0.0, amplitude)
+        assert -closest[i] == pytest.approx(deepest, rel=0.05)
+    assert stats["activity_checks"] < 0.75 * plain_stats["activity_checks"]
 
 
 class LatchedStop(Component):
@@ -248,7 +294,7 @@ class LatchedStop(Component):
             e.active_when(ca.if_else(touched > 0.5, 1.0, pen), margin=1e-3, vanishing="all")
         force = ca.if_else(pen > 0, k * pen, 0.0)
         e.update(touched, ca.if_else(pen > 0, 1.0, touched))
-        e.apply(x, -force)
+        e.apply(x, force)
         e.output("force", force)
 
 

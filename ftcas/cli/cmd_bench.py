@@ -365,14 +365,16 @@ def run_tire(args: argparse.Namespace) -> int:
     table = Table(title=f"ftcas bench: default tire, 60 km/h, 4 kN, 10 x 20 mm cleat, one thread, hub wrench out, "
                         f"Newton tolerance {tol:g} (press {result['scenario']['press_tol']:g})", title_justify="left")
     for col in ("set", "segments", "shapes", "blocks", "h (ms)", "unknowns", "us / step", "Newton / step", "LU / step",
-                "RTF", "target RTF"):
+                "checks / step", "RTF", "target RTF"):
         table.add_column(col, justify="right")
     targets = {"standard": 1.0, "rt": 0.25}
     for c in result["configs"]:
         table.add_row(c["name"], str(c["segments"]), str(c["shapes"]), str(c["blocks"]), f"{1e3 * c['h']:.2f}",
                       str(c["unknowns"]), f"{c['us_per_step']:.0f}", f"{c['newton_per_step']:.2f}",
-                      f"{c['factorizations_per_step']:.2f}", f"{c['rtf']:.2f}", f"{targets[c['name']]:.2f}")
+                      f"{c['factorizations_per_step']:.2f}", f"{c['activity_checks_per_step']:.0f}", f"{c['rtf']:.2f}",
+                      f"{targets[c['name']]:.2f}")
     con.print(table)
+    con.print("checks / step: contact elements' activity checks and group bounds a step evaluates (screening)")
     scale = Table(title="scaling (rt set, 0.2 s)", title_justify="left")
     for col in ("varied", "segments", "blocks", "us / step"):
         scale.add_column(col, justify="right")

@@ -52,6 +52,8 @@ class BenchResult:
     halvings: int
     peak_fz_n: float
     repeats: int = 1
+    activity_checks_per_step: float = 0.0   # contact elements' activity and group bounds evaluated (screening)
+    screening_redos: int = 0                # steps redone without screening (a screened element came into action)
 
 
 @dataclass
@@ -78,7 +80,7 @@ class Rolling:
         res = inst.simulate(len(self.inputs), self.h, u=self.inputs, record_x=False, record_outputs=list(HUB_WRENCH))
         wall = time.perf_counter() - start
         after = inst.stats()
-        counts = ("steps", "newton_iterations", "factorizations", "halvings")
+        counts = ("steps", "newton_iterations", "factorizations", "halvings", "activity_checks", "screening_redos")
         return res, wall, {k: after[k] - before[k] for k in counts}
 
 
@@ -111,7 +113,8 @@ def run_config(path: str | Path, name: str, segments: int, shapes: int, blocks: 
     fz = res.output("hub_force_z")
     return BenchResult(name, segments, shapes, blocks, h, newton_tol, n, case.tire.flat.nx, wall, wall / (n * h),
                        1e6 * wall / n, d["newton_iterations"] / max(d["steps"], 1),
-                       d["factorizations"] / max(d["steps"], 1), d["halvings"], float(fz.max() - fz[0]), repeats)
+                       d["factorizations"] / max(d["steps"], 1), d["halvings"], float(fz.max() - fz[0]), repeats,
+                       d["activity_checks"] / max(d["steps"], 1), d["screening_redos"])
 
 
 def tolerance_study(path: str | Path, name: str = "rt", tolerances=TOLERANCES, duration: float = 1.0,

@@ -74,7 +74,8 @@ class ModelStruct(C.Structure):
 class StatsStruct(C.Structure):
     _fields_ = [("steps", C.c_longlong), ("newton_iterations", C.c_longlong), ("halvings", C.c_longlong),
                 ("mode_changes", C.c_longlong), ("failed_steps", C.c_longlong),
-                ("last_newton_iterations", C.c_int), ("min_step", C.c_double), ("factorizations", C.c_longlong)]
+                ("last_newton_iterations", C.c_int), ("min_step", C.c_double), ("factorizations", C.c_longlong),
+                ("activity_checks", C.c_longlong), ("screening_redos", C.c_longlong)]
 
 
 def _ip(a: np.ndarray):
