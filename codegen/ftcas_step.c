@@ -39,6 +39,7 @@ struct ftcas_instance {
   unsigned char* sums_vanish;         /* per array: every output of it in a global sum is zero while inactive */
   unsigned char* gout_want;           /* per global output: computed by ftcas_outputs (ftcas_select_outputs) */
   unsigned char* array_needed;        /* per array: some element output of it enters a wanted global output */
+  unsigned char* grounded;            /* per array: some element has a local variable fixed at zero (xmap < 0) */
   unsigned char* gout_arrays;         /* ngout x narrays: global output k sums outputs of array ia */
   double newton_tol, newton_rtol;     /* this instance's convergence test (the model's unless set) */
   double lu_h;                        /* step size the factors in lu belong to; 0: none a step may start from */
@@ -84,7 +85,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->group_head); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->group_head); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s);
 }
@@ -219,6 +220,75 @@ static int screened_activity(ftcas_instance* s, const ftcas_array* a, const ftca
   return FTCAS_OK;
 }
 
+/* r += element e's residual (rloc), jac += its Jacobian (jloc) if jac; a non-finite residual is an error */
+static int add_element(ftcas_instance* s, const ftcas_array* a, int e, int grounded, double t, double* r,
+                       double* jac) {
+  const int nx = a->nq + a->nz + a->nw;
+  const int* xm = a->xmap + (size_t)e * nx;
+  const double* rl = s->rloc;
+  /* x * 0 is NaN exactly for Inf / NaN: one test per element instead of a branch per entry */
+  double nonfinite = 0.0;
+  if (grounded) {
+    for (int j = 0; j < nx; ++j) {
+      nonfinite += rl[j] * 0.0;
+      if (xm[j] >= 0) r[xm[j]] += rl[j];
+    }
+  } else {
+    for (int j = 0; j < nx; ++j) {
+      nonfinite += rl[j] * 0.0;
+      r[xm[j]] += rl[j];
+    }
+  }
+  if (nonfinite != nonfinite) {
+    int j = 0;
+    while (j < nx - 1 && isfinite(rl[j])) ++j;
+    return fail(s, FTCAS_ERR_KERNEL, "non-finite residual in element %s[%d] (local variable %d) at t=%.9g",
+                a->name, e, j, t);
+  }
+  if (jac) {
+    const int* jp = a->jac_pos + (size_t)e * a->nnz_jac;
+    for (int k = 0; k < a->nnz_jac; ++k)
+      if (jp[k] >= 0) jac[jp[k]] += s->jloc[k];
+  }
+  return FTCAS_OK;
+}
+
+/* assemble's loop over an array whose elements always contribute (no activity): the kernel's arguments
+ * but the element's modes and parameters are set once for the array, and an array without ground
+ * gathers without a test per entry (some 3 % of a rolling tire's step) */
+static int assemble_all(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, const double* x,
+                        const double* v, const double* acc, const double* modes, const double* t, const double* c,
+                        double* r, double* jac, int grounded) {
+  const int nq = a->nq, nx = a->nq + a->nz + a->nw;
+  const int reads = k->rates_read;
+  const ftcas_fn f = jac ? k->eval : k->residual;
+  double *xl = s->xloc, *vl = s->vloc, *al = s->aloc;
+  const double** arg = s->arg;
+  arg[0] = xl; arg[1] = vl; arg[2] = al; arg[3] = xl + nq; arg[4] = xl + nq + a->nz;
+  arg[6] = s->uloc; arg[8] = t; arg[9] = c;
+  s->res[0] = s->rloc;
+  s->res[1] = jac ? s->jloc : NULL;
+  for (int e = 0; e < a->count; ++e) {
+    const int* xm = a->xmap + (size_t)e * nx;
+    if (grounded) {
+      gather(s, a, e, x, v, acc);
+    } else {
+      for (int j = 0; j < nx; ++j) xl[j] = x[xm[j]];
+      if (reads & 1)
+        for (int j = 0; j < nq; ++j) vl[j] = v[xm[j]];
+      if (reads & 2)
+        for (int j = 0; j < nq; ++j) al[j] = acc[xm[j]];
+    }
+    arg[5] = modes ? modes + a->mode_off + (size_t)e * a->nmode : NULL;
+    arg[7] = a->params + (size_t)e * a->np;
+    if (f(arg, s->res, s->iw, s->w, 0))
+      return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
+    const int st = add_element(s, a, e, grounded, *t, r, jac);
+    if (st) return st;
+  }
+  return FTCAS_OK;
+}
+
 /* r = sum of element residuals at (x, v, acc, u, t); jac (if not NULL) += element Jacobians with c */
 static int assemble(ftcas_instance* s, const double* x, const double* v, const double* acc, const double* u,
                     const double* modes, double t, const double* c, double* r, double* jac) {
@@ -227,9 +297,13 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
   if (jac) memset(jac, 0, sizeof(double) * m->jac_nnz);
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
-    const int nx = a->nq + a->nz + a->nw;
     const ftcas_kernel* k = &m->kernels[a->kernel];
-    const int skips = k->active != 0;
+    if (!k->active) {
+      gather_inputs(s, a, u);
+      const int st = assemble_all(s, a, k, x, v, acc, modes, &t, c, r, jac, s->grounded[ia]);
+      if (st) return st;
+      continue;
+    }
     /* while screening, the elements not screened out at the start of the step, from their list (a scan of
      * the far marks costs as much as the few near elements of a tread: 900 marks, five times a step) */
     int* near = s->screening && s->far_off[ia] >= 0 ? s->near + s->far_off[ia] : NULL;
@@ -244,38 +318,20 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
     for (int j_visit = 0; j_visit < visits; ++j_visit) {
       const int e = near ? near[j_visit] : j_visit;
       gather(s, a, e, x, v, acc);
-      if (skips) {
-        double act = 1.0;
-        if (!active_by_mode(k, a, modes, e) && call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
-          return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
-        if (act_last) act_last[e] = act;
-        if (!(act > 0.0)) {           /* contributes exactly nothing */
-          if (near && act < drop) s->far[s->far_off[ia] + e] = 1;
-          else if (near) near[kept++] = e;
-          continue;
-        }
+      double act = 1.0;
+      if (!active_by_mode(k, a, modes, e) && call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
+        return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+      if (act_last) act_last[e] = act;
+      if (!(act > 0.0)) {             /* contributes exactly nothing */
+        if (near && act < drop) s->far[s->far_off[ia] + e] = 1;
+        else if (near) near[kept++] = e;
+        continue;
       }
       if (near) near[kept++] = e;
       if (call(s, a, e, jac ? K_EVAL : K_RESIDUAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
         return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
-      const int* xm = a->xmap + (size_t)e * nx;
-      /* x * 0 is NaN exactly for Inf / NaN: one test per element instead of a branch per entry */
-      double nonfinite = 0.0;
-      for (int j = 0; j < nx; ++j) {
-        nonfinite += s->rloc[j] * 0.0;
-        if (xm[j] >= 0) r[xm[j]] += s->rloc[j];
-      }
-      if (nonfinite != nonfinite) {
-        int j = 0;
-        while (j < nx - 1 && isfinite(s->rloc[j])) ++j;
-        return fail(s, FTCAS_ERR_KERNEL, "non-finite residual in element %s[%d] (local variable %d) at t=%.9g",
-                    a->name, e, j, t);
-      }
-      if (jac) {
-        const int* jp = a->jac_pos + (size_t)e * a->nnz_jac;
-        for (int k = 0; k < a->nnz_jac; ++k)
-          if (jp[k] >= 0) jac[jp[k]] += s->jloc[k];
-      }
+      const int st = add_element(s, a, e, s->grounded[ia], t, r, jac);
+      if (st) return st;
     }
     if (near) s->near_count[ia] = kept;
   }
@@ -497,6 +553,12 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     }
   s->gout_want = (unsigned char*)calloc(m->ngout ? m->ngout : 1, 1);
   s->array_needed = (unsigned char*)calloc(m->narrays ? m->narrays : 1, 1);
+  s->grounded = (unsigned char*)calloc(m->narrays ? m->narrays : 1, 1);
+  if (!s->grounded) ok = 0;
+  for (int ia = 0; ia < m->narrays && s->grounded; ++ia) {
+    const ftcas_array* a = &m->arrays[ia];
+    for (long j = 0; j < (long)a->count * (a->nq + a->nz + a->nw); ++j) s->grounded[ia] |= a->xmap[j] < 0;
+  }
   if (s->gout_want && s->array_needed && s->gout_arrays) ftcas_select_outputs(s, NULL);
   s->arg = (const double**)calloc(sa, sizeof(double*));
   s->res = (double**)calloc(sr, sizeof(double*));
