@@ -104,6 +104,61 @@ def test_rim_flange_bound_proves_a_whole_flange_off_the_road():
         assert float(k.bound([], [], [], [], [], [], u, lay.params[flange * n], 0.0, [1, 1, 1, 1, 1, 0])) < 0
 
 
+def test_side_wall_bound_proves_a_node_s_wall_off_the_road():
+    """On a road that declares its highest point (a 10 mm cleat), the side-wall contact points of one node (its two
+    points on each wall, next to each other in the array) declare one bound: B <= 0 leaves both off the road.
+    Checked against every point's own penetration for 1500 random rim poses (camber to 30 deg, toe to 10 deg, any
+    spin, the rim centre 0.15-0.32 m above the road) and belt states (radial deflection to 5 cm, lateral to 2 cm,
+    torsion to 0.15 rad, bending to 1 cm); and in the tire rolling at its loaded radius the bound proves all but
+    the walls next to the contact patch clear (the end-of-step check and the outputs: a call per node)."""
+    from ftcas.road import Cleat
+    from ftcas.tire.model import Tire
+
+    params, _ = load(TIRE)
+    flat = Tire(params.with_values(**NUMERICS), name="wall_bound", road=Cleat(x0=0.0, height_m=0.01, width=0.02)).flat
+    rng = np.random.default_rng(5)
+    proven = touching = 0
+    for side in ("right", "left"):
+        lay = next(a for a in flat.arrays if a.name == f"sidewall_contact_{side}")
+        k = lay.kernel
+        assert k.bound is not None and "s" not in {k.param_names[i] for i in k.bound_params}
+        names = [flat.input_names[i] for i in lay.umap]
+        rows = lay.count // 60
+        assert np.all(lay.xmap[::rows] == lay.xmap[rows - 1::rows])          # a node's points follow each other
+        for trial in range(750):
+            rot = rim_rotation(rng.uniform(-0.17, 0.17), rng.uniform(-0.52, 0.52), rng.uniform(0, 2 * math.pi))
+            u = flat.input_defaults[lay.umap].copy()
+            values = {"rim_pos_x": rng.uniform(-0.3, 0.3), "rim_pos_z": rng.uniform(0.15, 0.32)}
+            values.update({f"rim_rot_{i + 1}{j + 1}": rot[i, j] for i in range(3) for j in range(3)})
+            for key, value in values.items():
+                u[names.index(key)] = value
+            q = np.zeros(k.nq)
+            q[:4] = rng.uniform(-1, 1, 4) * [0.02, 0.02, 0.05, 0.15]       # u, v, w, torsion
+            q[4:] = rng.uniform(-0.01, 0.01, k.nq - 4)                    # lateral bending
+            node = rng.integers(60)
+            args = lambda p: [q, [], [], [], [], [], u, p, 0.0, [1, 1, 1, 1, 1, 2.5e-4]]  # noqa: E731
+            group = lay.params[node * rows:(node + 1) * rows]
+            bound = float(k.bound(*args(group[0])))
+            pens = np.array([float(k.active(*args(p))) for p in group])
+            touching += pens.max() > 0
+            if bound <= 0:
+                proven += 1
+                assert pens.max() <= 0.0, (side, trial, bound, pens)
+    assert proven > 1000 and touching > 150, (proven, touching)
+    # upright at the loaded radius (0.29 m): the walls away from the patch are proven clear
+    lay = next(a for a in flat.arrays if a.name == "sidewall_contact_right")
+    names = [flat.input_names[i] for i in lay.umap]
+    u = flat.input_defaults[lay.umap].copy()
+    u[names.index("rim_pos_z")] = 0.29
+    for name, value in spin_inputs(0.0).items():
+        if name in names and name.startswith("rim_rot"):
+            u[names.index(name)] = value
+    rows = lay.count // 60
+    bounds = [float(lay.kernel.bound(np.zeros(lay.kernel.nq), [], [], [], [], [], u, lay.params[i * rows], 0.0,
+                                     [1, 1, 1, 1, 1, 0])) for i in range(60)]
+    assert sum(b <= 0 for b in bounds) >= 50
+
+
 @pytest.fixture(scope="module")
 def misuse_runs():
     params, _ = load(TIRE)

@@ -93,7 +93,8 @@ class RimRoadContact(Component):
 
 class SidewallContact(BeltComponent):
     """One point on a side wall between the rim flange and the belt edge of one node.
-    Options: ``shapes``, ``free_rim``, ``road``, ``belt_width``, ``side`` (+1 or -1)."""
+    Options: ``shapes``, ``free_rim``, ``road``, ``belt_width``, ``side`` (+1 or -1). On a road with a declared
+    highest point, the points of one node (consecutive elements) share one activity bound."""
 
     def define(self, e) -> None:
         shapes, width, side = self.shapes, self.options["belt_width"], float(self.options["side"])
@@ -127,8 +128,17 @@ class SidewallContact(BeltComponent):
         r_dot = ca.jtimes(r, q, node.v)
         point = rim.position + rim.to_global(r)
         velocity = rim.velocity + rim.to_global(r_dot + ca.cross(rim.omega, r))
-        force, f_n, pen = road_point_contact(e, self.options["road"], point, velocity, k, k3, mu)
+        road = self.options["road"]
+        force, f_n, pen = road_point_contact(e, road, point, velocity, k, k3, mu)
         e.active_when(pen, margin=0.03, vanishing="all")
+        top = road.max_height()
+        if top is not None:
+            # the points of one node's wall at once (any s: add_misuse_contact lays them out node by node): each
+            # lies on the chord from flange to belt edge, bulged by at most the bulge across, so none is lower
+            # than the lower end less bulge |(R e_y)_z|, and none touches a road whose highest point is below that
+            lowest = (rim.position[2] + ca.fmin(rim.vertical(r_flange), rim.vertical(r_edge))
+                      - bulge * ca.fabs(rim.vertical(e_y)))
+            e.group_bound(top - lowest)
         f_rim = rim.to_rim(force)
         e.apply(node, ca.mtimes(ca.jacobian(r, q).T, f_rim))
         # the flange end of the wall is the rim's: it takes the share (1 - s) at the flange point
@@ -169,19 +179,20 @@ def add_misuse_contact(sys, params, nodes, road, free_rim: bool, prefix: str = "
         rows = (0.5, 0.7)
         wall = v["belt_radius"] - v["rim_radius"]
         area = (2 * math.pi * v["belt_radius"] / n) * (0.5 * wall / len(rows))
+        # node by node (the points of one node follow each other): one group bound covers a node's wall
         for side, name in ((-1, "right"), (1, "left")):
             arr = sys.add(prefix + f"sidewall_contact_{name}",
                           SidewallContact(shapes=params.shapes, free_rim=free_rim, road=road,
                                           belt_width=v["belt_width"], side=side,
                                           **({"contour": contour} if contour is not None else {})),
-                          count=n * len(rows), cos_theta=np.tile(np.cos(theta), len(rows)),
-                          sin_theta=np.tile(np.sin(theta), len(rows)), radius=v["belt_radius"],
+                          count=n * len(rows), cos_theta=np.repeat(np.cos(theta), len(rows)),
+                          sin_theta=np.repeat(np.sin(theta), len(rows)), radius=v["belt_radius"],
                           rim_radius=v["rim_radius"], flange_y=0.5 * v["rim_width"],
-                          s=np.repeat(rows, n), bulge=v["sidewall_bulge"],
+                          s=np.tile(rows, n), bulge=v["sidewall_bulge"],
                           stiffness=v["sidewall_contact_stiffness"] * area,
                           progressivity=v["sidewall_contact_progressivity"] * area,
                           friction=v["sidewall_contact_friction"])
-            sys.connect(arr.port("node"), nodes.port("node")[np.tile(np.arange(n), len(rows))])
+            sys.connect(arr.port("node"), nodes.port("node")[np.repeat(np.arange(n), len(rows))])
             sys.output(prefix + "sidewall_contact_force", arr, "contact_force")
             sys.output(prefix + "sidewall_contact_force_y", arr, "contact_force_y")
             added.append(arr)
