@@ -82,32 +82,92 @@ void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, doub
 }
 
 /* --- planned factorisation ------------------------------------------------------------------------
+ * The updates of a row come in groups of up to FTCAS_LU_GROUP consecutive L entries (i, k_0 < ... < k_g-1):
+ * their multipliers first (each k_t's entry less the earlier ones' shares, U(k_s, k_t)), then the rows
+ * U(k_t, > k_g-1) subtracted together: lu[dst + j] -= l_0 lu[src_0 + j] + ... + l_g-1 lu[src_g-1 + j] over
+ * runs of columns where every source is consecutive (a source row without the column contributes with a
+ * zero multiplier, reading another source's entries). One load and store of the destination serves g
+ * multiply-adds: the factorisation is bound by those (a run-by-run update of one U row at a time runs at
+ * 0.75 multiply-adds a cycle on a tire's ring, four rows at a time about 0.65 of its time).
+ *
  * plan layout (ints):
- *   fac_ptr[nnz_lu + 1]   runs of the update by L entry q: fac_runs[3 fac_ptr[q] .. 3 fac_ptr[q + 1])
+ *   row_op[n + 1]         row i's groups: ops[row_op[i] .. row_op[i + 1])
  *   low_ptr[n + 1]        runs of row i's L part in the solve: sol_runs[3 low_ptr[i] ..)
  *   up_ptr[n + 1]         runs of row i's strict U part
- *   fac_runs[3 nfac]      (src, dst, len): lu[dst + j] -= l * lu[src + j], j < len
+ *   ops[row_op[n]]        per group: g, q (position of (i, k_0); the group's entries follow it), the
+ *                         FTCAS_LU_TRI positions of U(k_s, k_t) for s < t (-1: none), the number of runs,
+ *                         and per run: dst, len, FTCAS_LU_GROUP source positions (-1: not in that row)
  *   sol_runs[3 nsol]      (q, col, len): s -= lu[q + j] * work[col + j], j < len
  */
+#define FTCAS_LU_GROUP 4
+#define FTCAS_LU_TRI (FTCAS_LU_GROUP * (FTCAS_LU_GROUP - 1) / 2)
+#define FTCAS_LU_RUN (2 + FTCAS_LU_GROUP)
+#if FTCAS_LU_GROUP != 4
+#error "ftcas_lu_factor_planned's run loop is written out for groups of four"
+#endif
+/* runs are at most this long: a source row a run lacks reads zeros from no_row */
+#define FTCAS_LU_MAX_RUN 512
+static const double no_row[FTCAS_LU_MAX_RUN];
 
-/* runs of the update of row i by U row k: consecutive source positions whose targets are consecutive.
-   iwork holds row i's column -> position map. emit == NULL: count only. */
-static int update_runs(const ftcas_lu_pattern* p, int k, const int* iwork, int* emit) {
-  const int kend = p->rowptr[k + 1];
-  int runs = 0, r = p->diag[k] + 1;
-  while (r < kend) {
-    const int src = r, dst = iwork[p->colind[r]];
-    int len = 1;
-    while (r + len < kend && iwork[p->colind[r + len]] == dst + len) ++len;
-    if (emit) {
-      emit[3 * runs] = src;
-      emit[3 * runs + 1] = dst;
-      emit[3 * runs + 2] = len;
-    }
-    ++runs;
-    r += len;
+/* one group's entry of the plan at emit (NULL: count only): the group of the g L entries of row i from
+   position q; iwork holds row i's column -> position map. Returns the ints written. */
+static long group_op(const ftcas_lu_pattern* p, int q, int g, const int* iwork, int* emit) {
+  int k[FTCAS_LU_GROUP], a[FTCAS_LU_GROUP], ae[FTCAS_LU_GROUP];
+  for (int t = 0; t < g; ++t) {
+    k[t] = p->colind[q + t];
+    a[t] = p->diag[k[t]] + 1;
+    ae[t] = p->rowptr[k[t] + 1];
   }
-  return runs;
+  if (emit) {
+    emit[0] = g;
+    emit[1] = q;
+  }
+  /* U(k_s, k_t): row k_s's columns up to k_g-1 are group members only (row i has every column of U(k_s, :)
+     and no L column between its group's) */
+  int ti = 0;
+  for (int s = 0; s < FTCAS_LU_GROUP; ++s)
+    for (int t = s + 1; t < FTCAS_LU_GROUP; ++t, ++ti) {
+      int pos = -1;
+      if (t < g) {
+        while (a[s] < ae[s] && p->colind[a[s]] < k[t]) ++a[s];
+        if (a[s] < ae[s] && p->colind[a[s]] == k[t]) pos = a[s];
+      }
+      if (emit) emit[2 + ti] = pos;
+    }
+  for (int s = 0; s < g; ++s)
+    while (a[s] < ae[s] && p->colind[a[s]] <= k[g - 1]) ++a[s];
+  /* the rest: merge the source rows by column, extending a run while every position continues it */
+  long o = 3 + FTCAS_LU_TRI;
+  int runs = 0, len = 0, dst0 = 0, src0[FTCAS_LU_GROUP];
+  for (;;) {
+    int c = -1;
+    for (int s = 0; s < g; ++s)
+      if (a[s] < ae[s] && (c < 0 || p->colind[a[s]] < c)) c = p->colind[a[s]];
+    int src[FTCAS_LU_GROUP];
+    for (int s = 0; s < FTCAS_LU_GROUP; ++s) src[s] = s < g && c >= 0 && a[s] < ae[s] && p->colind[a[s]] == c ? a[s]++ : -1;
+    int extends = len > 0 && len < FTCAS_LU_MAX_RUN && c >= 0 && iwork[c] == dst0 + len;
+    for (int s = 0; s < FTCAS_LU_GROUP && extends; ++s)
+      extends = (src[s] < 0) == (src0[s] < 0) && (src[s] < 0 || src[s] == src0[s] + len);
+    if (extends) {
+      ++len;
+      continue;
+    }
+    if (len > 0) {                    /* close the run so far */
+      if (emit) {
+        emit[o] = dst0;
+        emit[o + 1] = len;
+        for (int s = 0; s < FTCAS_LU_GROUP; ++s) emit[o + 2 + s] = src0[s];
+      }
+      o += FTCAS_LU_RUN;
+      ++runs;
+    }
+    if (c < 0) break;
+    dst0 = iwork[c];
+    len = 1;
+    for (int s = 0; s < FTCAS_LU_GROUP; ++s) src0[s] = src[s];
+  }
+  if (emit) emit[2 + FTCAS_LU_TRI] = runs;
+  return o;
 }
 
 /* runs of consecutive columns among positions [q0, q1) of one row */
@@ -127,21 +187,22 @@ static int column_runs(const ftcas_lu_pattern* p, int q0, int q1, int* emit) {
   return runs;
 }
 
-/* one pass over the pattern: counts the runs (plan NULL; *nfac_out the update runs), or writes them
-   (plan of the counted size, nfac the update runs counted before: the solve runs follow them) */
-static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nfac, int* iwork, long* nfac_out) {
-  const int n = p->n, nnz = p->nnz_lu;
-  long kfac = 0, ksol = 0;
-  int* fac_ptr = plan;
-  int* low_ptr = plan ? plan + nnz + 1 : NULL;
+/* one pass over the pattern: counts (plan NULL; *nops_out the ops' ints), or writes the plan (of the counted
+   size, nops the ops' ints counted before: the solve runs follow them) */
+static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nops, int* iwork, long* nops_out) {
+  const int n = p->n;
+  long kops = 0, ksol = 0;
+  int* row_op = plan;
+  int* low_ptr = plan ? plan + n + 1 : NULL;
   int* up_ptr = plan ? low_ptr + n + 1 : NULL;
-  int* fac_runs = plan ? up_ptr + n + 1 : NULL;
-  int* sol_runs = plan ? fac_runs + 3 * nfac : NULL;
+  int* ops = plan ? up_ptr + n + 1 : NULL;
+  int* sol_runs = plan ? ops + nops : NULL;
   for (int i = 0; i < n; ++i) {
     for (int q = p->rowptr[i]; q < p->rowptr[i + 1]; ++q) iwork[p->colind[q]] = q;
-    for (int q = p->rowptr[i]; q < p->rowptr[i + 1]; ++q) {
-      if (plan) fac_ptr[q] = (int)kfac;
-      if (q < p->diag[i]) kfac += update_runs(p, p->colind[q], iwork, plan ? fac_runs + 3 * kfac : NULL);
+    if (plan) row_op[i] = (int)kops;
+    for (int q = p->rowptr[i]; q < p->diag[i]; q += FTCAS_LU_GROUP) {
+      const int g = p->diag[i] - q < FTCAS_LU_GROUP ? p->diag[i] - q : FTCAS_LU_GROUP;
+      kops += group_op(p, q, g, iwork, plan ? ops + kops : NULL);
     }
     if (plan) low_ptr[i] = (int)ksol;
     ksol += column_runs(p, p->rowptr[i], p->diag[i], plan ? sol_runs + 3 * ksol : NULL);
@@ -149,22 +210,37 @@ static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nfac, int* iwor
     ksol += column_runs(p, p->diag[i] + 1, p->rowptr[i + 1], plan ? sol_runs + 3 * ksol : NULL);
   }
   if (plan) {
-    fac_ptr[nnz] = (int)kfac;         /* the solve finds its runs behind the update runs by this */
+    row_op[n] = (int)kops;            /* the solve finds its runs behind the ops by this */
     low_ptr[n] = up_ptr[n] = (int)ksol;
   }
-  if (nfac_out) *nfac_out = kfac;
-  return (long)(nnz + 1) + 2L * (n + 1) + 3L * (kfac + ksol);
+  if (nops_out) *nops_out = kops;
+  return 3L * (n + 1) + kops + 3L * ksol;
 }
 
 long ftcas_lu_plan_size(const ftcas_lu_pattern* p, int* iwork) { return plan_pass(p, NULL, 0, iwork, NULL); }
 
 void ftcas_lu_plan_build(const ftcas_lu_pattern* p, int* plan, int* iwork) {
-  long nfac = 0;
-  plan_pass(p, NULL, 0, iwork, &nfac);
-  plan_pass(p, plan, nfac, iwork, NULL);
+  long nops = 0;
+  plan_pass(p, NULL, 0, iwork, &nops);
+  plan_pass(p, plan, nops, iwork, NULL);
 }
 
 /* four independent partial results break the add / max latency chains of the row loops */
+/* 1 if some entry is Inf or NaN (x * 0 is NaN exactly for those) */
+static int row_nonfinite(const double* v, int n) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    s0 += v[j] * 0.0;
+    s1 += v[j + 1] * 0.0;
+    s2 += v[j + 2] * 0.0;
+    s3 += v[j + 3] * 0.0;
+  }
+  for (; j < n; ++j) s0 += v[j] * 0.0;
+  const double s = (s0 + s1) + (s2 + s3);
+  return s != s;
+}
+
 static double row_abs_max(const double* v, int n) {
   double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
   int j = 0;
@@ -195,27 +271,43 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
   const int* rowptr = p->rowptr;
   const int* colind = p->colind;
   const int* diag = p->diag;
-  const int* fac_ptr = plan;
-  const int* fac_runs = plan + nnz + 1 + 2 * (n + 1);
+  const int* row_op = plan;
+  const int* ops = plan + 3 * (n + 1);
   for (int q = 0; q < nnz; ++q) lu[q] = 0.0;
   for (int q = 0; q < p->nnz_a; ++q) lu[p->a2lu[q]] += a[q];
   for (int i = 0; i < n; ++i) {
     const int beg = rowptr[i], end = rowptr[i + 1], d = diag[i];
     const double rowmax = row_abs_max(lu + beg, end - beg);
-    double nonfinite = 0.0;
-    for (int q = beg; q < d; ++q) {
-      const double lik = lu[q] * inv_pivot[colind[q]];
-      lu[q] = lik;
-      for (int u = fac_ptr[q]; u < fac_ptr[q + 1]; ++u) {
-        const int* run = fac_runs + 3 * u;
-        const double* restrict src = lu + run[0];
-        double* restrict dst = lu + run[1];
-        const int len = run[2];
-        for (int j = 0; j < len; ++j) dst[j] -= lik * src[j];
+    const int* op = ops + row_op[i];
+    const int* op_end = ops + row_op[i + 1];
+    while (op < op_end) {
+      const int g = op[0], q = op[1];
+      const int* tri = op + 2;
+      double l[FTCAS_LU_GROUP];
+      for (int s = 0, ti = 0; s < FTCAS_LU_GROUP; ++s) {
+        l[s] = 0.0;
+        if (s < g) {
+          l[s] = lu[q + s] * inv_pivot[colind[q + s]];
+          lu[q + s] = l[s];
+        }
+        for (int t = s + 1; t < FTCAS_LU_GROUP; ++t, ++ti)
+          if (tri[ti] >= 0) lu[q + t] -= l[s] * lu[tri[ti]];
       }
+      const int runs = op[2 + FTCAS_LU_TRI];
+      const int* run = op + 3 + FTCAS_LU_TRI;
+      for (int r = 0; r < runs; ++r, run += FTCAS_LU_RUN) {
+        double* restrict dst = lu + run[0];
+        const int len = run[1];
+        /* a row without these columns: a zero row in its place */
+        const double* restrict u0 = run[2] >= 0 ? lu + run[2] : no_row;
+        const double* restrict u1 = run[3] >= 0 ? lu + run[3] : no_row;
+        const double* restrict u2 = run[4] >= 0 ? lu + run[4] : no_row;
+        const double* restrict u3 = run[5] >= 0 ? lu + run[5] : no_row;
+        for (int j = 0; j < len; ++j) dst[j] -= (l[0] * u0[j] + l[1] * u1[j]) + (l[2] * u2[j] + l[3] * u3[j]);
+      }
+      op = run;
     }
-    for (int q = beg; q < end; ++q) nonfinite += lu[q] * 0.0;
-    if (nonfinite != nonfinite || !(fabs(lu[d]) > pivot_tol * rowmax)) {
+    if (row_nonfinite(lu + beg, end - beg) || !(fabs(lu[d]) > pivot_tol * rowmax)) {
       if (bad_index) *bad_index = p->perm[i];
       return FTCAS_LU_SINGULAR;
     }
@@ -246,10 +338,10 @@ static double row_dot(const int* runs, int u0, int u1, const double* lu, const d
 
 void ftcas_lu_solve_planned(const ftcas_lu_pattern* p, const int* plan, const double* lu, const double* inv_pivot,
                             double* b, double* work) {
-  const int n = p->n, nnz = p->nnz_lu;
-  const int* low_ptr = plan + nnz + 1;
+  const int n = p->n;
+  const int* low_ptr = plan + n + 1;
   const int* up_ptr = low_ptr + n + 1;
-  const int* sol_runs = up_ptr + n + 1 + 3 * plan[nnz];
+  const int* sol_runs = up_ptr + n + 1 + plan[n];
   const int* perm = p->perm;
   for (int i = 0; i < n; ++i) work[i] = b[perm[i]];
   for (int i = 0; i < n; ++i) work[i] = row_dot(sol_runs, low_ptr[i], up_ptr[i], lu, work, work[i]);

@@ -39,9 +39,10 @@ int ftcas_lu_factor(const ftcas_lu_pattern* p, const double* a, double* lu, int*
 void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, double* work);
 
 /* The same factorisation and solve with a plan: the pattern's updates grouped into runs of
-   consecutive positions, so that the inner loops are dense (no index lookups), and the pivots'
-   reciprocals kept (inv_pivot: n doubles, written by the factorisation, read by the solve). Equal to
-   ftcas_lu_factor / ftcas_lu_solve up to rounding (multiplications by reciprocals, partial sums).
+   consecutive positions, so that the inner loops are dense (no index lookups), four U rows subtracted
+   from a row in one pass, and the pivots' reciprocals kept (inv_pivot: n doubles, written by the
+   factorisation, read by the solve). Equal to ftcas_lu_factor / ftcas_lu_solve up to rounding
+   (multiplications by reciprocals, partial sums).
    The plan is one int array of ftcas_lu_plan_size(p, iwork) ints (iwork: n ints scratch), filled
    once by ftcas_lu_plan_build and then read only: instances may share it. */
 long ftcas_lu_plan_size(const ftcas_lu_pattern* p, int* iwork);
