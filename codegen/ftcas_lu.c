@@ -85,10 +85,10 @@ void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, doub
  * The updates of a row come in groups of up to FTCAS_LU_GROUP consecutive L entries (i, k_0 < ... < k_g-1):
  * their multipliers first (each k_t's entry less the earlier ones' shares, U(k_s, k_t)), then the rows
  * U(k_t, > k_g-1) subtracted together: lu[dst + j] -= l_0 lu[src_0 + j] + ... + l_g-1 lu[src_g-1 + j] over
- * runs of columns where every source is consecutive (a source row without the column contributes with a
- * zero multiplier, reading another source's entries). One load and store of the destination serves g
- * multiply-adds: the factorisation is bound by those (a run-by-run update of one U row at a time runs at
- * 0.75 multiply-adds a cycle on a tire's ring, four rows at a time about 0.65 of its time).
+ * runs of columns where every source is consecutive (a source row without the run's columns reads a zero
+ * row, no_row). One load and store of the destination serves g multiply-adds: the factorisation is bound
+ * by those (one U row at a time ran at 0.75 multiply-adds a cycle on a tire's ring; four at a time take
+ * 103 against 130 us on the rt set's pattern, 439 against 567 on the standard one).
  *
  * plan layout (ints):
  *   row_op[n + 1]         row i's groups: ops[row_op[i] .. row_op[i + 1])

@@ -134,17 +134,25 @@ static double* dalloc(size_t n, int* ok) {
 /* element-local evaluation: gather, call kernel function `which`, return its status */
 enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE, K_ACTIVE, K_RESIDUAL, K_BOUND };
 
-static void gather(ftcas_instance* s, const ftcas_array* a, int e, const double* x, const double* v,
-                   const double* acc) {
+/* x[xm[j]] for j < n into out, a fixed zero where xm < 0; an array without ground (grounded[ia] = 0, the
+ * usual case) reads without a test per entry */
+static inline void gather_values(int grounded, const int* xm, int n, const double* x, double* out) {
+  if (grounded)
+    for (int j = 0; j < n; ++j) out[j] = xm[j] >= 0 ? x[xm[j]] : 0.0;
+  else
+    for (int j = 0; j < n; ++j) out[j] = x[xm[j]];
+}
+
+static inline void gather(ftcas_instance* s, const ftcas_array* a, int e, const double* x, const double* v,
+                          const double* acc) {
   const int nx = a->nq + a->nz + a->nw;
   const int* xm = a->xmap + (size_t)e * nx;
   const int reads = s->m->kernels[a->kernel].rates_read;
-  for (int j = 0; j < nx; ++j) s->xloc[j] = xm[j] >= 0 ? x[xm[j]] : 0.0;
+  const int grounded = s->grounded[a - s->m->arrays];
+  gather_values(grounded, xm, nx, x, s->xloc);
   /* the rates only where some function of the kernel reads them (most structure elements read neither) */
-  if (reads & 1)
-    for (int j = 0; j < a->nq; ++j) s->vloc[j] = xm[j] >= 0 ? v[xm[j]] : 0.0;
-  if (reads & 2)
-    for (int j = 0; j < a->nq; ++j) s->aloc[j] = xm[j] >= 0 ? acc[xm[j]] : 0.0;
+  if (reads & 1) gather_values(grounded, xm, a->nq, v, s->vloc);
+  if (reads & 2) gather_values(grounded, xm, a->nq, acc, s->aloc);
 }
 
 /* an element whose declared mode says it is active (a tread block that touched the road in the last step)
@@ -156,8 +164,7 @@ static int active_by_mode(const ftcas_kernel* k, const ftcas_array* a, const dou
 /* gather of the unknowns alone, for kernels that read no rates (velocities, accelerations: left as they are) */
 static void gather_x(ftcas_instance* s, const ftcas_array* a, int e, const double* x) {
   const int nx = a->nq + a->nz + a->nw;
-  const int* xm = a->xmap + (size_t)e * nx;
-  for (int j = 0; j < nx; ++j) s->xloc[j] = xm[j] >= 0 ? x[xm[j]] : 0.0;
+  gather_values(s->grounded[a - s->m->arrays], a->xmap + (size_t)e * nx, nx, x, s->xloc);
 }
 
 static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const double* modes, double t,
@@ -220,11 +227,12 @@ static int screened_activity(ftcas_instance* s, const ftcas_array* a, const ftca
   return FTCAS_OK;
 }
 
-/* r += element e's residual (rloc), jac += its Jacobian (jloc) if jac; a non-finite residual is an error */
-static int add_element(ftcas_instance* s, const ftcas_array* a, int e, int grounded, double t, double* r,
-                       double* jac) {
+/* r += element e's residual (rloc), jac += its Jacobian (jloc) if jac; a non-finite residual is an error. An
+ * array without ground has every position (xmap, jac_pos) >= 0: no test per entry */
+static int add_element(ftcas_instance* s, const ftcas_array* a, int e, double t, double* r, double* jac) {
   const int nx = a->nq + a->nz + a->nw;
   const int* xm = a->xmap + (size_t)e * nx;
+  const int grounded = s->grounded[a - s->m->arrays];
   const double* rl = s->rloc;
   /* x * 0 is NaN exactly for Inf / NaN: one test per element instead of a branch per entry */
   double nonfinite = 0.0;
@@ -247,43 +255,35 @@ static int add_element(ftcas_instance* s, const ftcas_array* a, int e, int groun
   }
   if (jac) {
     const int* jp = a->jac_pos + (size_t)e * a->nnz_jac;
-    for (int k = 0; k < a->nnz_jac; ++k)
-      if (jp[k] >= 0) jac[jp[k]] += s->jloc[k];
+    if (grounded) {
+      for (int k = 0; k < a->nnz_jac; ++k)
+        if (jp[k] >= 0) jac[jp[k]] += s->jloc[k];
+    } else {
+      for (int k = 0; k < a->nnz_jac; ++k) jac[jp[k]] += s->jloc[k];
+    }
   }
   return FTCAS_OK;
 }
 
 /* assemble's loop over an array whose elements always contribute (no activity): the kernel's arguments
- * but the element's modes and parameters are set once for the array, and an array without ground
- * gathers without a test per entry (some 3 % of a rolling tire's step) */
+ * but the element's modes and parameters are set once for the array (with the gathers without ground,
+ * some 3 % of a rolling tire's step) */
 static int assemble_all(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, const double* x,
                         const double* v, const double* acc, const double* modes, const double* t, const double* c,
-                        double* r, double* jac, int grounded) {
-  const int nq = a->nq, nx = a->nq + a->nz + a->nw;
-  const int reads = k->rates_read;
+                        double* r, double* jac) {
   const ftcas_fn f = jac ? k->eval : k->residual;
-  double *xl = s->xloc, *vl = s->vloc, *al = s->aloc;
   const double** arg = s->arg;
-  arg[0] = xl; arg[1] = vl; arg[2] = al; arg[3] = xl + nq; arg[4] = xl + nq + a->nz;
+  arg[0] = s->xloc; arg[1] = s->vloc; arg[2] = s->aloc; arg[3] = s->xloc + a->nq; arg[4] = s->xloc + a->nq + a->nz;
   arg[6] = s->uloc; arg[8] = t; arg[9] = c;
   s->res[0] = s->rloc;
   s->res[1] = jac ? s->jloc : NULL;
   for (int e = 0; e < a->count; ++e) {
-    const int* xm = a->xmap + (size_t)e * nx;
-    if (grounded) {
-      gather(s, a, e, x, v, acc);
-    } else {
-      for (int j = 0; j < nx; ++j) xl[j] = x[xm[j]];
-      if (reads & 1)
-        for (int j = 0; j < nq; ++j) vl[j] = v[xm[j]];
-      if (reads & 2)
-        for (int j = 0; j < nq; ++j) al[j] = acc[xm[j]];
-    }
+    gather(s, a, e, x, v, acc);
     arg[5] = modes ? modes + a->mode_off + (size_t)e * a->nmode : NULL;
     arg[7] = a->params + (size_t)e * a->np;
     if (f(arg, s->res, s->iw, s->w, 0))
       return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
-    const int st = add_element(s, a, e, grounded, *t, r, jac);
+    const int st = add_element(s, a, e, *t, r, jac);
     if (st) return st;
   }
   return FTCAS_OK;
@@ -300,7 +300,7 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
     const ftcas_kernel* k = &m->kernels[a->kernel];
     if (!k->active) {
       gather_inputs(s, a, u);
-      const int st = assemble_all(s, a, k, x, v, acc, modes, &t, c, r, jac, s->grounded[ia]);
+      const int st = assemble_all(s, a, k, x, v, acc, modes, &t, c, r, jac);
       if (st) return st;
       continue;
     }
@@ -330,7 +330,7 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
       if (near) near[kept++] = e;
       if (call(s, a, e, jac ? K_EVAL : K_RESIDUAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
         return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
-      const int st = add_element(s, a, e, s->grounded[ia], t, r, jac);
+      const int st = add_element(s, a, e, t, r, jac);
       if (st) return st;
     }
     if (near) s->near_count[ia] = kept;
