@@ -148,20 +148,15 @@ def test_a_load_the_tire_cannot_carry_is_a_clear_error():
         load_deflection(Tire.from_file(ROOT / "models" / "validation" / "ring_foundation.tir"), [1000.0])
 
 
-def test_single_friction_element_closed_form():
-    """One block on a stiff belt piece, pressed to F_n and pulled sideways at speed v, then held.
-
-    Stick: F = c v t + d v (spring and damper of the block); break-away when that reaches mu F_n;
-    sliding at mu F_n; held still: it sticks at once, the force stays, the state does not chatter.
-    """
+def _one_block(R, height, mu, c, d, c_n, d_n=0.0):
+    """One tread block on a stiff belt piece (two nodes at the bottom of the rim, nearly rigid side walls)
+    on a flat road with friction mu: (flat model, instance)."""
     from ftcas.modeling.system import System
     from ftcas.runtime.native import compile_model
     from ftcas.tire.belt import BeltNode, Sidewall
     from ftcas.tire.tread import TreadBlock, friction_parameter_names
     from ftcas.road import FlatRoad
 
-    R, height, mu = 0.3, 0.01, 0.8
-    c, d, c_n = 1.0e5, 20.0, 1.0e6
     s = System("one_block")
     half = 0.01
     theta = np.array([math.pi / 2 - half, math.pi / 2 + half])          # around the bottom of the rim
@@ -176,14 +171,25 @@ def test_single_friction_element_closed_form():
     angles = {"theta": theta.mean(), "theta_a": theta[0], "theta_b": theta[1]}
     trig = {f"{f}_{k}": fn(a) for k, a in angles.items() for f, fn in (("cos", math.cos), ("sin", math.sin))}
     block = s.add("block", TreadBlock(belt_width=0.1, road=FlatRoad()), **trig, xi=0.5,
-                  y=0.0, radius=R, height=height, area=1e-4, normal_stiffness=c_n, tangential_stiffness=c,
-                  tangential_damping=d, stick_speed=0.005, **friction)
+                  y=0.0, radius=R, height=height, area=1e-4, normal_stiffness=c_n, normal_damping=d_n,
+                  tangential_stiffness=c, tangential_damping=d, stick_speed=0.005, **friction)
     s.connect(block.port("a"), nodes.port("node")[[0]])
     s.connect(block.port("b"), nodes.port("node")[[1]])
-    for out in ("force_y", "normal_force", "sliding"):
+    for out in ("force_y", "normal_force", "sliding", "contact"):
         s.output(out, block, out)
     flat = s.flatten()
-    inst = compile_model(flat).instance()
+    return flat, compile_model(flat).instance()
+
+
+def test_single_friction_element_closed_form():
+    """One block on a stiff belt piece, pressed to F_n and pulled sideways at speed v, then held.
+
+    Stick: F = c v t + d v (spring and damper of the block); break-away when that reaches mu F_n;
+    sliding at mu F_n; held still: it sticks at once, the force stays, the state does not chatter.
+    """
+    R, height, mu = 0.3, 0.01, 0.8
+    c, d, c_n = 1.0e5, 20.0, 1.0e6
+    flat, inst = _one_block(R, height, mu, c, d, c_n)
     z = R + height - 1e-3                                  # about 1 mm compression at the block
     u = inst.inputs
     u[flat.input_names.index("rim_pos_z")] = z
@@ -213,6 +219,42 @@ def test_single_friction_element_closed_form():
     held = t > n_move * h + 20 * h
     assert np.all(sliding[held] == 0)
     assert np.ptp(fy[held]) < 1e-6 * limit
+
+
+def test_block_normal_force_starts_from_zero_at_touch_down():
+    """The rim lowered at constant speed v onto the road: the block's normal force is Kelvin-Voigt,
+    F_n = c_n pen + d_n v, once its damping force is below the elastic one (pen > d_n v / c_n), and
+    2 c_n pen before, so it grows from zero at touch-down instead of jumping to d_n v (Hunt & Crossley's
+    objection to the plain law; the jump stalled Newton at blocks entering the patch)."""
+    R, height = 0.3, 0.01
+    c_n, d_n, v, h = 1.0e5, 1.0e2, 0.1, 1e-5          # the damping force reaches the elastic one at 0.1 mm
+    flat, inst = _one_block(R, height, 0.8, 1.0e5, 20.0, c_n, d_n)
+    iz, ivz = flat.input_names.index("rim_pos_z"), flat.input_names.index("rim_vel_z")
+    z0 = R + height + 2e-4                                 # the tip 0.2 mm above the road (about: the chord)
+    u = inst.inputs
+    u[iz], u[ivz] = z0, -v
+    inst.reset(u=u)
+    inst.initialize()
+    n = 600                                                # 6 ms: 0.6 mm down, so 0.4 mm into the road
+    t = h * np.arange(1, n + 1)
+    U = np.tile(inst.inputs, (n, 1))
+    U[:, iz] = z0 - v * t
+    res = inst.simulate(n, h, u=U, record_x=False, record_outputs="global")
+    f_n, contact = res.output("normal_force"), res.output("contact")
+    assert 0 < contact.sum() < n and np.all(np.diff(contact) >= 0)
+    # the Kelvin-Voigt phase: F_n = c_n pen + d_n pen', pen' = (k / c_n) v, the stiff belt piece taking a part
+    # (1 - k / c_n, some 5e-4) of the rim's travel
+    late = t > t[np.argmax(contact > 0.5)] + 3 * d_n / c_n
+    slope, offset = np.polyfit(t[late], f_n[late], 1)
+    assert slope == pytest.approx(c_n * v, rel=0.01)
+    assert np.abs(f_n[late] - (slope * t[late] + offset)).max() < 1e-3 * d_n * v
+    pen_rate = slope / c_n
+    t0 = (d_n * pen_rate - offset) / slope                 # touch-down
+    pen = pen_rate * (t - t0)
+    np.testing.assert_allclose(f_n, np.where(pen > 0, np.minimum(c_n * pen + d_n * pen_rate, 2 * c_n * pen), 0.0),
+                               atol=2e-3 * d_n * v)
+    first = np.argmax(contact > 0.5)
+    assert f_n[first] <= 2 * c_n * v * h < 0.05 * d_n * v  # no jump to d_n v = 10 N at touch-down
 
 
 def test_friction_power_is_part_of_the_power_the_rim_puts_in():
@@ -300,6 +342,9 @@ def test_rolling_step_tolerance_converges_from_one_pressed_state():
     assert 0.0 < diff[1e-6] < 0.5, diff                  # a different solve, the same forces
     assert diff[1e-8] < 1e-3 and diff[1e-8] <= diff[1e-6], diff
     assert runs[1e-6][1] < 0.75 * iterations
+    # blocks touch down without a force jump, so no step of the three rolls was halved (with a plain
+    # c pen + d pen' normal force 6 to 8 in each, Newton stalling at blocks entering the patch)
+    assert inst.stats()["halvings"] == 0
     # the same run factoring every step
     fresh = Tire(tire.params, name=tire.name, road=tire.road, newton=NewtonOptions(reuse_factors=False))
     inst_fresh = fresh.compiled.instance()

@@ -5,9 +5,10 @@ position ``y``), its base following the belt's displacement, torsion and lateral
 The undeformed tip lies ``height`` outside the base along the belt normal. Against the local
 road plane (height and normal at the tip) the block is compressed by ``pen`` and pushes with
 
-    F_n = max(0, c_n pen + d_n pen')
+    F_n = min(max(0, c_n pen + d_n pen'), 2 c_n pen)
 
-and its tip, whose position on the road is kept between steps (modes ``tip_x``, ``tip_y``),
+(the damping force at most the elastic one, so that F_n starts from zero at touch-down as a real block's
+does, instead of jumping to d_n pen': see ``define``) and its tip, whose position on the road is kept between steps (modes ``tip_x``, ``tip_y``),
 obeys the massless force balance (FTire's road contact equations)
 
     sign(v) mu F_n + d (v - v_B) + c (x - x_B) = 0.
@@ -243,7 +244,13 @@ class TreadBlock(BeltComponent):
         road_top = self.options["road"].max_height()
         if self.options.get("segment_bound") and road_top is not None:
             e.group_bound(self._segment_bound(e, g, road_top))
-        f_n = ca.if_else(contact, ca.fmax(c_n * pen + c_n3 * pen ** 3 + d_n * pen_rate, 0.0), 0.0)
+        # Kelvin-Voigt with the damping force limited to the elastic one: a plain c pen + d pen' jumps to d pen'
+        # the instant a block touches (Hunt & Crossley's objection to it), and that jump at blocks entering
+        # the patch made Newton stall between touching and not (on the benchmark 44-130 halved steps a
+        # second on a flat road, a fifth of its LU factorisations). The limit acts only while
+        # pen' > (c_n / d_n) pen: at the tread's d/c = 0.1 ms and 0.3 m/s, the first 30 um of compression
+        f_elastic = c_n * pen + c_n3 * pen ** 3
+        f_n = ca.if_else(contact, ca.fmin(ca.fmax(f_elastic + d_n * pen_rate, 0.0), 2 * f_elastic), 0.0)
 
         x_base = p_tip0[:2]
         v_rel = v_base[:2] - v_road[:2]
