@@ -92,12 +92,16 @@ void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, doub
  *
  * plan layout (ints):
  *   row_op[n + 1]         row i's groups: ops[row_op[i] .. row_op[i + 1])
- *   low_ptr[n + 1]        runs of row i's L part in the solve: sol_runs[3 low_ptr[i] ..)
- *   up_ptr[n + 1]         runs of row i's strict U part
+ *   sol_ptr[2 n + 1]      the solve's chunks of row i: its L part sol_ptr[2 i] .. sol_ptr[2 i + 1], its strict
+ *                         U part .. sol_ptr[2 i + 2]
  *   ops[row_op[n]]        per group: g, q (position of (i, k_0); the group's entries follow it), the
  *                         FTCAS_LU_TRI positions of U(k_s, k_t) for s < t (-1: none), the number of runs,
  *                         and per run: dst, len, FTCAS_LU_GROUP source positions (-1: not in that row)
- *   sol_runs[3 nsol]      (q, col, len): s -= lu[q + j] * work[col + j], j < len
+ *   sol_col[nchunks]      first column of each chunk
+ *   sol_src[FTCAS_LU_CHUNK nchunks + 2 n]  the lu position of each chunk entry, then of each row part's
+ *                         nearest entry (L: column i - 1, U: column i + 1); nnz_lu: none (a zero)
+ * The planned factorisation writes a zero at lu[nnz_lu] and after it the solve's copy of the factors in that
+ * layout: FTCAS_LU_CHUNK values per chunk, then the 2 n nearest entries.
  */
 #define FTCAS_LU_GROUP 4
 #define FTCAS_LU_TRI (FTCAS_LU_GROUP * (FTCAS_LU_GROUP - 1) / 2)
@@ -108,6 +112,8 @@ void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, doub
 /* runs are at most this long: a source row a run lacks reads zeros from no_row */
 #define FTCAS_LU_MAX_RUN 512
 static const double no_row[FTCAS_LU_MAX_RUN];
+/* the solve reads the factors in chunks of this many consecutive columns (zeros where a row has none) */
+#define FTCAS_LU_CHUNK 4
 
 /* one group's entry of the plan at emit (NULL: count only): the group of the g L entries of row i from
    position q; iwork holds row i's column -> position map. Returns the ints written. */
@@ -170,33 +176,53 @@ static long group_op(const ftcas_lu_pattern* p, int q, int g, const int* iwork, 
   return o;
 }
 
-/* runs of consecutive columns among positions [q0, q1) of one row */
-static int column_runs(const ftcas_lu_pattern* p, int q0, int q1, int* emit) {
-  int runs = 0, q = q0;
-  while (q < q1) {
-    int len = 1;
-    while (q + len < q1 && p->colind[q + len] == p->colind[q] + len) ++len;
-    if (emit) {
-      emit[3 * runs] = q;
-      emit[3 * runs + 1] = p->colind[q];
-      emit[3 * runs + 2] = len;
-    }
-    ++runs;
-    q += len;
+/* The solve's layout of one row part (half 0: L of row i, 1: strict U): its nearest entry (column i - 1 or
+   i + 1) apart, *near its position, and the others in chunks of FTCAS_LU_CHUNK consecutive columns from col[c]
+   (pos: FTCAS_LU_CHUNK positions per chunk). A column the row lacks reads position nnz_lu, where the
+   factorisation keeps a zero. The nearest entry
+   waits for the row just solved: subtracted last and alone, it keeps the row-to-row dependency one multiply
+   and one subtraction long, and an L chunk ends before column i - 1 so that no chunk waits for it. Against
+   runs of any length (a loop and a remainder per run, about 1.4 cycles per entry; the rt set's rows have 2.7
+   runs of 6 entries a part), the solve took 8.4 against 13.1 us on the rt set's pattern alone, 30.9 against
+   36.4 thousand cycles inside its steps, and the copy adds some 31 thousand cycles to a factorisation (one
+   per 14 solves there). Needs n >= FTCAS_LU_CHUNK. Returns the chunks (col, pos NULL: count only). */
+static int row_chunks(const ftcas_lu_pattern* p, int i, int half, int* col, int* pos, int* near) {
+  const int n = p->n, K = FTCAS_LU_CHUNK;
+  int a = half ? p->diag[i] + 1 : p->rowptr[i], a1 = half ? p->rowptr[i + 1] : p->diag[i];
+  *near = p->nnz_lu;
+  if (!half && a1 > a && p->colind[a1 - 1] == i - 1) *near = --a1;
+  if (half && a < a1 && p->colind[a] == i + 1) *near = a++;
+  int chunks = 0;
+  while (a < a1) {
+    int c0 = p->colind[a];
+    if (!half && c0 + K > i - 1) c0 = i - 1 - K;
+    if (c0 + K > n) c0 = n - K;
+    if (c0 < 0) c0 = 0;
+    if (pos)
+      for (int j = 0; j < K; ++j) pos[K * chunks + j] = p->nnz_lu;
+    for (; a < a1 && p->colind[a] < c0 + K; ++a)
+      if (pos) pos[K * chunks + p->colind[a] - c0] = a;
+    if (col) col[chunks] = c0;
+    ++chunks;
   }
-  return runs;
+  return chunks;
 }
 
-/* one pass over the pattern: counts (plan NULL; *nops_out the ops' ints), or writes the plan (of the counted
-   size, nops the ops' ints counted before: the solve runs follow them) */
-static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nops, int* iwork, long* nops_out) {
-  const int n = p->n;
-  long kops = 0, ksol = 0;
+/* plan sections (layout above) */
+static int* plan_sol_ptr(int* plan, int n) { return plan + n + 1; }
+static int* plan_ops(int* plan, int n) { return plan + 3 * n + 2; }
+
+/* one pass over the pattern: counts (plan NULL: *nops_out the ops' ints, *nchunks_out the chunks), or writes
+   the plan (of the counted size, nops and nchunks as counted before) */
+static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nops, long nchunks, int* iwork, long* nops_out,
+                      long* nchunks_out) {
+  const int n = p->n, K = FTCAS_LU_CHUNK;
+  long kops = 0, kch = 0;
   int* row_op = plan;
-  int* low_ptr = plan ? plan + n + 1 : NULL;
-  int* up_ptr = plan ? low_ptr + n + 1 : NULL;
-  int* ops = plan ? up_ptr + n + 1 : NULL;
-  int* sol_runs = plan ? ops + nops : NULL;
+  int* sol_ptr = plan ? plan_sol_ptr(plan, n) : NULL;
+  int* ops = plan ? plan_ops(plan, n) : NULL;
+  int* sol_col = plan ? ops + nops : NULL;
+  int* sol_src = plan ? sol_col + nchunks : NULL;
   for (int i = 0; i < n; ++i) {
     for (int q = p->rowptr[i]; q < p->rowptr[i + 1]; ++q) iwork[p->colind[q]] = q;
     if (plan) row_op[i] = (int)kops;
@@ -204,25 +230,34 @@ static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nops, int* iwor
       const int g = p->diag[i] - q < FTCAS_LU_GROUP ? p->diag[i] - q : FTCAS_LU_GROUP;
       kops += group_op(p, q, g, iwork, plan ? ops + kops : NULL);
     }
-    if (plan) low_ptr[i] = (int)ksol;
-    ksol += column_runs(p, p->rowptr[i], p->diag[i], plan ? sol_runs + 3 * ksol : NULL);
-    if (plan) up_ptr[i] = (int)ksol;
-    ksol += column_runs(p, p->diag[i] + 1, p->rowptr[i + 1], plan ? sol_runs + 3 * ksol : NULL);
+    for (int half = 0; half < 2; ++half) {
+      int near;
+      if (plan) sol_ptr[2 * i + half] = (int)kch;
+      /* a matrix smaller than a chunk is solved from the factors as they lie (ftcas_lu_solve_planned) */
+      if (n >= K) kch += row_chunks(p, i, half, plan ? sol_col + kch : NULL, plan ? sol_src + K * kch : NULL, &near);
+      else near = p->nnz_lu;
+      if (plan) sol_src[K * nchunks + 2 * i + half] = near;
+    }
   }
   if (plan) {
-    row_op[n] = (int)kops;            /* the solve finds its runs behind the ops by this */
-    low_ptr[n] = up_ptr[n] = (int)ksol;
+    row_op[n] = (int)kops;
+    sol_ptr[2 * n] = (int)kch;
   }
   if (nops_out) *nops_out = kops;
-  return 3L * (n + 1) + kops + 3L * ksol;
+  if (nchunks_out) *nchunks_out = kch;
+  return 3L * n + 2 + kops + kch + K * kch + 2L * n;
 }
 
-long ftcas_lu_plan_size(const ftcas_lu_pattern* p, int* iwork) { return plan_pass(p, NULL, 0, iwork, NULL); }
+long ftcas_lu_plan_size(const ftcas_lu_pattern* p, int* iwork) { return plan_pass(p, NULL, 0, 0, iwork, NULL, NULL); }
 
 void ftcas_lu_plan_build(const ftcas_lu_pattern* p, int* plan, int* iwork) {
-  long nops = 0;
-  plan_pass(p, NULL, 0, iwork, &nops);
-  plan_pass(p, plan, nops, iwork, NULL);
+  long nops = 0, nchunks = 0;
+  plan_pass(p, NULL, 0, 0, iwork, &nops, &nchunks);
+  plan_pass(p, plan, nops, nchunks, iwork, NULL, NULL);
+}
+
+long ftcas_lu_planned_size(const ftcas_lu_pattern* p, const int* plan) {
+  return (long)p->nnz_lu + 1 + FTCAS_LU_CHUNK * (long)plan[p->n + 1 + 2 * p->n] + 2L * p->n;
 }
 
 /* four independent partial results break the add / max latency chains of the row loops */
@@ -272,7 +307,7 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
   const int* colind = p->colind;
   const int* diag = p->diag;
   const int* row_op = plan;
-  const int* ops = plan + 3 * (n + 1);
+  const int* ops = plan_ops((int*)plan, n);
   for (int q = 0; q < nnz; ++q) lu[q] = 0.0;
   for (int q = 0; q < p->nnz_a; ++q) lu[p->a2lu[q]] += a[q];
   for (int i = 0; i < n; ++i) {
@@ -313,25 +348,26 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
     }
     inv_pivot[i] = 1.0 / lu[d];
   }
+  /* the solve's copy of the factors, in its chunks */
+  const long nchunks = plan_sol_ptr((int*)plan, n)[2 * n];
+  const int* sol_src = ops + row_op[n] + nchunks;
+  double* sol = lu + nnz + 1;
+  lu[nnz] = 0.0;                      /* read where a chunk has no entry */
+  for (long k = 0; k < FTCAS_LU_CHUNK * nchunks + 2L * n; ++k) sol[k] = lu[sol_src[k]];
   return FTCAS_LU_OK;
 }
 
-/* s - sum of lu[q] work[col] over a row's runs, in four partial sums */
-static double row_dot(const int* runs, int u0, int u1, const double* lu, const double* work, double s) {
+/* s - the sum of a row part's chunks (values FTCAS_LU_CHUNK at a time from val, columns from col) times work:
+   four partial sums, one per chunk position, which a compiler keeps in two vector registers */
+static inline double chunk_dot(const double* val, const int* col, int c0, int c1, const double* work, double s) {
   double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-  for (int u = u0; u < u1; ++u) {
-    const int* run = runs + 3 * u;
-    const double* l = lu + run[0];
-    const double* w = work + run[1];
-    const int len = run[2];
-    int j = 0;
-    for (; j + 4 <= len; j += 4) {
-      s0 += l[j] * w[j];
-      s1 += l[j + 1] * w[j + 1];
-      s2 += l[j + 2] * w[j + 2];
-      s3 += l[j + 3] * w[j + 3];
-    }
-    for (; j < len; ++j) s0 += l[j] * w[j];
+  for (int c = c0; c < c1; ++c) {
+    const double* v = val + FTCAS_LU_CHUNK * c;
+    const double* w = work + col[c];
+    s0 += v[0] * w[0];
+    s1 += v[1] * w[1];
+    s2 += v[2] * w[2];
+    s3 += v[3] * w[3];
   }
   return s - ((s0 + s1) + (s2 + s3));
 }
@@ -339,13 +375,28 @@ static double row_dot(const int* runs, int u0, int u1, const double* lu, const d
 void ftcas_lu_solve_planned(const ftcas_lu_pattern* p, const int* plan, const double* lu, const double* inv_pivot,
                             double* b, double* work) {
   const int n = p->n;
-  const int* low_ptr = plan + n + 1;
-  const int* up_ptr = low_ptr + n + 1;
-  const int* sol_runs = up_ptr + n + 1 + plan[n];
   const int* perm = p->perm;
+  const int* sol_ptr = plan_sol_ptr((int*)plan, n);
+  const int* sol_col = plan_ops((int*)plan, n) + plan[n];
+  const double* val = lu + p->nnz_lu + 1;
+  const double* near = val + FTCAS_LU_CHUNK * (long)sol_ptr[2 * n];
   for (int i = 0; i < n; ++i) work[i] = b[perm[i]];
-  for (int i = 0; i < n; ++i) work[i] = row_dot(sol_runs, low_ptr[i], up_ptr[i], lu, work, work[i]);
-  for (int i = n - 1; i >= 0; --i)
-    work[i] = row_dot(sol_runs, up_ptr[i], low_ptr[i + 1], lu, work, work[i]) * inv_pivot[i];
+  if (n >= FTCAS_LU_CHUNK) {
+    for (int i = 0; i < n; ++i) {
+      const double s = chunk_dot(val, sol_col, sol_ptr[2 * i], sol_ptr[2 * i + 1], work, work[i]);
+      work[i] = i > 0 ? s - near[2 * i] * work[i - 1] : s;
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      const double s = chunk_dot(val, sol_col, sol_ptr[2 * i + 1], sol_ptr[2 * i + 2], work, work[i]);
+      work[i] = (i + 1 < n ? s - near[2 * i + 1] * work[i + 1] : s) * inv_pivot[i];
+    }
+  } else {                            /* smaller than a chunk: the factors as they lie */
+    for (int i = 0; i < n; ++i)
+      for (int q = p->rowptr[i]; q < p->diag[i]; ++q) work[i] -= lu[q] * work[p->colind[q]];
+    for (int i = n - 1; i >= 0; --i) {
+      for (int q = p->diag[i] + 1; q < p->rowptr[i + 1]; ++q) work[i] -= lu[q] * work[p->colind[q]];
+      work[i] *= inv_pivot[i];
+    }
+  }
   for (int i = 0; i < n; ++i) b[perm[i]] = work[i];
 }

@@ -44,9 +44,12 @@ void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, doub
    factorisation, read by the solve). Equal to ftcas_lu_factor / ftcas_lu_solve up to rounding
    (multiplications by reciprocals, partial sums).
    The plan is one int array of ftcas_lu_plan_size(p, iwork) ints (iwork: n ints scratch), filled
-   once by ftcas_lu_plan_build and then read only: instances may share it. */
+   once by ftcas_lu_plan_build and then read only: instances may share it. The planned factorisation's
+   lu holds ftcas_lu_planned_size(p, plan) doubles: the factors, then the solve's copy of them in chunks
+   of consecutive columns. */
 long ftcas_lu_plan_size(const ftcas_lu_pattern* p, int* iwork);
 void ftcas_lu_plan_build(const ftcas_lu_pattern* p, int* plan, int* iwork);
+long ftcas_lu_planned_size(const ftcas_lu_pattern* p, const int* plan);
 int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const double* a, double* lu,
                             double* inv_pivot, double pivot_tol, int* bad_index);
 void ftcas_lu_solve_planned(const ftcas_lu_pattern* p, const int* plan, const double* lu, const double* inv_pivot,

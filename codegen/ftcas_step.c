@@ -469,12 +469,15 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
   s->u_depth = dalloc((size_t)(FTCAS_MAX_DEPTH + 1) * (m->nu ? m->nu : 1), &ok);
   s->modes = dalloc(m->nmode, &ok);
   s->r = dalloc(nx, &ok); s->dx = dalloc(nx, &ok); s->jac = dalloc(m->jac_nnz, &ok);
-  s->lu = dalloc(m->lu.nnz_lu, &ok); s->lu_work = dalloc(nx, &ok); s->lu_inv_pivot = dalloc(nx, &ok);
+  s->lu_work = dalloc(nx, &ok); s->lu_inv_pivot = dalloc(nx, &ok);
   s->lu_iwork = (int*)calloc(nx ? nx : 1, sizeof(int));
   if (s->lu_iwork) {
     const long nplan = ftcas_lu_plan_size(&m->lu, s->lu_iwork);
     s->lu_plan = (int*)malloc((size_t)nplan * sizeof(int));
-    if (s->lu_plan) ftcas_lu_plan_build(&m->lu, s->lu_plan, s->lu_iwork);
+    if (s->lu_plan) {
+      ftcas_lu_plan_build(&m->lu, s->lu_plan, s->lu_iwork);
+      s->lu = dalloc((size_t)ftcas_lu_planned_size(&m->lu, s->lu_plan), &ok);
+    }
   }
   s->mass = dalloc(m->mass_nnz, &ok);
   int mx = 1, mj = 1, mu = 1, my = 1, mm = 1, mmode = 1;

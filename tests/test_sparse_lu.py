@@ -38,6 +38,8 @@ def lu_library():
     lib.ftcas_lu_plan_size.argtypes = [ctypes.POINTER(_CPattern), _IP]
     lib.ftcas_lu_plan_build.restype = None
     lib.ftcas_lu_plan_build.argtypes = [ctypes.POINTER(_CPattern), _IP, _IP]
+    lib.ftcas_lu_planned_size.restype = ctypes.c_long
+    lib.ftcas_lu_planned_size.argtypes = [ctypes.POINTER(_CPattern), _IP]
     lib.ftcas_lu_factor_planned.restype = ctypes.c_int
     lib.ftcas_lu_factor_planned.argtypes = [ctypes.POINTER(_CPattern), _IP, _DP, _DP, _DP, ctypes.c_double, _IP]
     lib.ftcas_lu_solve_planned.restype = None
@@ -70,6 +72,9 @@ class LU:
             self.plan = np.full(size, -99, dtype=np.int32)
             self.lib.ftcas_lu_plan_build(ctypes.byref(self.c), self.plan.ctypes.data_as(_IP),
                                          self.iwork.ctypes.data_as(_IP))
+            # the factors and the solve's chunked copy of them
+            self.lu = np.full(self.lib.ftcas_lu_planned_size(ctypes.byref(self.c), self.plan.ctypes.data_as(_IP)),
+                              np.nan)
 
     def factor(self, a, tol=1e-14, want_index=True):
         a = np.ascontiguousarray(a, dtype=np.float64)
@@ -266,7 +271,8 @@ def test_analyse_rejects_bad_arguments():
 @pytest.mark.parametrize("order", ORDERS)
 def test_random_unsymmetric_dominant(clib, order):
     rng = np.random.default_rng(2)
-    for n, density in ((2, 0.5), (7, 0.4), (40, 0.1), (200, 0.02)):
+    # (3, 4, 5: about one solve chunk, FTCAS_LU_CHUNK = 4)
+    for n, density in ((2, 0.5), (3, 0.7), (4, 0.7), (5, 0.6), (7, 0.4), (40, 0.1), (200, 0.02)):
         A, mask = random_dominant(rng, n, density)
         indptr, indices = csr_of(mask, rng, shuffle=True)
         pat = analyse(n, indptr, indices, order)
@@ -442,6 +448,7 @@ def test_planned_factors_equal_plain_ones(lu_library):
         plain, planned = LU((lu_library, "plain"), pat), LU((lu_library, "planned"), pat)
         a = values_from(A, indptr, indices)
         assert plain.factor(a)[0] == planned.factor(a)[0] == FTCAS_LU_OK
-        np.testing.assert_allclose(planned.lu, plain.lu, rtol=1e-12, atol=1e-14 * np.abs(plain.lu).max())
+        # (the planned lu continues with the solve's chunked copy of the factors)
+        np.testing.assert_allclose(planned.lu[:pat.nnz_lu], plain.lu, rtol=1e-12, atol=1e-14 * np.abs(plain.lu).max())
         b = rng.normal(size=n)
         np.testing.assert_allclose(planned.solve(b), plain.solve(b), rtol=1e-11, atol=1e-13)
