@@ -968,11 +968,14 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
      * between two states (a block on a cleat edge); more iterations only repeat them, a halved step
      * gets past */
     stalled = fresh && !(err <= 0.9 * prev_err) ? stalled + 1 : 0;
-    /* converged: this correction within the tolerance. (Stopping by the contraction estimate instead,
-     * theta / (1 - theta) of the last correction, Hairer & Wanner's test, saves an iteration a step but
-     * was given up: it moves the blocks' discrete decisions, and the uniformity rig's 1 ms steps then
-     * ran into a state no halving gets past.) */
-    const int converged = err <= 1.0;
+    /* converged: this correction within the tolerance, or the error left after it, theta / (1 - theta) of
+     * it for an iteration contracting by theta = err / prev_err (Hairer & Wanner's test), so the iteration
+     * that would only confirm this one is not run. theta from the third correction on: the first is the
+     * predictor's error, where the iteration is least linear. (Tried in the eighth session, and again in
+     * the tenth, it ran the uniformity rig's 1 ms steps into a state no halving got past: the tread's
+     * forces jumped at touch-down, normal and tangential, which they no longer do: tread.py.) */
+    const double theta = it > 2 ? err / prev_err : 1.0;
+    const int converged = err <= 1.0 || (theta <= 0.25 && err * theta / (1.0 - theta) <= 1.0);
     fresh = !(err <= 0.25 * prev_err);
     prev_err = err;
     if (!isfinite(err)) {

@@ -221,11 +221,12 @@ def test_single_friction_element_closed_form():
     assert np.ptp(fy[held]) < 1e-6 * limit
 
 
-def test_block_normal_force_starts_from_zero_at_touch_down():
+def test_block_forces_start_from_zero_at_touch_down():
     """The rim lowered at constant speed v onto the road: the block's normal force is Kelvin-Voigt,
     F_n = c_n pen + d_n v, once its damping force is below the elastic one (pen > d_n v / c_n), and
     2 c_n pen before, so it grows from zero at touch-down instead of jumping to d_n v (Hunt & Crossley's
-    objection to the plain law; the jump stalled Newton at blocks entering the patch)."""
+    objection to the plain law; the jump stalled Newton at blocks entering the patch). Moving sideways as
+    well, the tip's pull stays within mu F_n from the first contact on."""
     R, height = 0.3, 0.01
     c_n, d_n, v, h = 1.0e5, 1.0e2, 0.1, 1e-5          # the damping force reaches the elastic one at 0.1 mm
     flat, inst = _one_block(R, height, 0.8, 1.0e5, 20.0, c_n, d_n)
@@ -255,6 +256,23 @@ def test_block_normal_force_starts_from_zero_at_touch_down():
                                atol=2e-3 * d_n * v)
     first = np.argmax(contact > 0.5)
     assert f_n[first] <= 2 * c_n * v * h < 0.05 * d_n * v  # no jump to d_n v = 10 N at touch-down
+    # the same while the rim moves sideways: the sticking tip's pull starts from zero too, held within the
+    # adhesion limit in every step (unbounded it would jump to its damper's d v_y = 2 N at touch-down)
+    mu, v_y = 0.8, 0.1
+    inst.reset(u=u)
+    inst.initialize()
+    U[:, flat.input_names.index("rim_pos_y")] = v_y * t
+    U[:, flat.input_names.index("rim_vel_y")] = v_y
+    res = inst.simulate(n, h, u=U, record_x=False, record_outputs="global")
+    f_n, f_y = res.output("normal_force"), np.abs(res.output("force_y"))
+    first = np.argmax(res.output("contact") > 0.5)
+    assert f_y[first] <= mu * 2 * c_n * v * h < 0.2 * 20.0 * v_y
+    touching = slice(first, first + 10)
+    assert np.all(f_y[touching] <= mu * f_n[touching] * (1 + 1e-9))
+    # (outputs are evaluated after the step's mode update, statically: a tip that has just stuck again shows
+    # its pull G from where it came to rest, up to about 1 % above mu F_n here until the next step)
+    assert np.all(f_y <= 1.02 * mu * f_n + 1e-12)
+    assert f_y[-1] == pytest.approx(mu * f_n[-1], rel=1e-6)   # sliding by now at mu F_n
 
 
 def test_friction_power_is_part_of_the_power_the_rim_puts_in():

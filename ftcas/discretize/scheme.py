@@ -94,7 +94,9 @@ def scheme_from_name(spec: str) -> Scheme:
 
 @dataclass(frozen=True)
 class NewtonOptions:
-    """Convergence test: max_i |dx_i| / (tol * nominal_i + rtol * |x_i|) <= 1.
+    """Convergence test: with e = max_i |dx_i| / (tol * nominal_i + rtol * |x_i|) of a correction dx,
+    e <= 1, or, from the third correction on, the error left after it as the iteration's contraction
+    theta = e / e_before says: theta <= 1/4 and e theta / (1 - theta) <= 1 (Hairer and Wanner's test).
 
     ``reuse_factors``: a step starts from the LU factors of the step before (same step size) and
     refactors only when the corrections stop shrinking fast; a step that fails on old factors is

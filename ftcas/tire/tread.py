@@ -14,9 +14,10 @@ obeys the massless force balance (FTire's road contact equations)
     sign(v) mu F_n + d (v - v_B) + c (x - x_B) = 0.
 
 Discretised with backward Euler over the step h, the tip velocity has a closed form: with
-G = d (v_B - v_road) + c (x_B - x_n - h v_road), a sticking tip pulls with G, a sliding one with
-mu F_n G/|G| once |G| > mu F_n. So the tip never becomes a global unknown: its force is an exact,
-differentiable function of the belt state, and its Jacobian is condensed into the belt's. The tip
+G = d (v_B - v_road) + c (x_B - x_n - h v_road), a sticking tip pulls with G, in a step up to the adhesion
+limit mu(0) F_n (so that its force, like F_n, starts from zero at touch-down and ends at zero at
+lift-off), a sliding one with mu F_n G/|G| once |G| > mu F_n. So the tip never becomes a global unknown: its force
+is an exact, differentiable function of the belt state, and its Jacobian is condensed into the belt's. The tip
 position and the stick/slide state are updated after each accepted step; a tip starts sliding when
 |G| exceeds the adhesion limit and sticks again when its slip speed falls below ``stick_speed``.
 """
@@ -265,7 +266,13 @@ class TreadBlock(BeltComponent):
         mu = law(slip_prev, pressure, temperature) * fscale
         limit = mu * f_n
         f_slide = G / g_norm * ca.fmin(g_norm, limit)
-        f_tip = ca.if_else(contact, ca.if_else(sliding > 0.5, f_slide, G), ca.SX.zeros(2))
+        # in a step, a sticking tip's force is bounded by the adhesion limit too (its kept slip speed is 0, so
+        # `limit` is mu(0) F_n). Unbounded, a block touching down jumped from no force to G and one lifting off
+        # from G to none (with the contraction-estimate stop of ftcas_step.c that ran the uniformity rig's 1 ms
+        # steps into a state no halving got past). A block held at the limit starts sliding at the step's end,
+        # as before. Static solves (h = 0: tips cannot slide) keep the unbounded pull, so a static load path,
+        # the stiffness rigs and their sensitivities are what they were
+        f_tip = ca.if_else(contact, ca.if_else(ca.logic_or(sliding > 0.5, h > 0), f_slide, G), ca.SX.zeros(2))
         slip = ca.if_else(sliding > 0.5, ca.fmax(g_norm - limit, 0.0) / (d_t + c_t * h), 0.0) * G / g_norm
 
         force = self._apply_road_force(e, g, f_n, f_tip)
