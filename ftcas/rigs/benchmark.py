@@ -22,7 +22,7 @@ CONFIGS = {
 }
 # The tire is pressed onto the road with the library's Newton tolerance (1e-10 of each unknown's nominal, 1 mm
 # for the belt's dofs) and rolls with STEP_TOL, as a host settles tight and steps looser. From the same
-# pressed state, rolling at 1e-6 moves the hub forces by at most 0.066 N (rt) and 1.9 N (standard: a discrete
+# pressed state, rolling at 1e-6 moves the hub forces by at most 0.98 N (rt) and 1.9 N (standard: a discrete
 # stick / slide or contact decision) against rolling at 1e-12 (`ftcas bench tolerance`; README), far below
 # what the step size itself moves them (36 N at the cleat against h / 4). (The press itself must stay tight:
 # the side walls' friction sliders stick wherever its iterations leave them, and a looser press shifts F_z
