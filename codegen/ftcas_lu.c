@@ -179,9 +179,9 @@ static long group_op(const ftcas_lu_pattern* p, int q, int g, const int* iwork, 
 /* The solve's layout of one row part (half 0: L of row i, 1: strict U): its nearest entry (column i - 1 or
    i + 1) apart, *near its position, and the others in chunks of FTCAS_LU_CHUNK consecutive columns from col[c]
    (pos: FTCAS_LU_CHUNK positions per chunk). A column the row lacks reads position nnz_lu, where the
-   factorisation keeps a zero. The nearest entry
-   waits for the row just solved: subtracted last and alone, it keeps the row-to-row dependency one multiply
-   and one subtraction long, and an L chunk ends before column i - 1 so that no chunk waits for it. Against
+   factorisation keeps a zero. The nearest entry waits for the row just solved: subtracted last and alone, it
+   keeps the row-to-row dependency one multiply and one subtraction long, and an L chunk ends before column
+   i - 1 so that no chunk waits for it. Against
    runs of any length (a loop and a remainder per run, about 1.4 cycles per entry; the rt set's rows have 2.7
    runs of 6 entries a part), the solve took 8.4 against 13.1 us on the rt set's pattern alone, 30.9 against
    36.4 thousand cycles inside its steps, and the copy adds some 31 thousand cycles to a factorisation (one
@@ -208,9 +208,9 @@ static int row_chunks(const ftcas_lu_pattern* p, int i, int half, int* col, int*
   return chunks;
 }
 
-/* plan sections (layout above) */
-static int* plan_sol_ptr(int* plan, int n) { return plan + n + 1; }
-static int* plan_ops(int* plan, int n) { return plan + 3 * n + 2; }
+/* where the plan's sections start (layout above) */
+static long sol_ptr_at(int n) { return n + 1L; }
+static long ops_at(int n) { return 3L * n + 2; }
 
 /* one pass over the pattern: counts (plan NULL: *nops_out the ops' ints, *nchunks_out the chunks), or writes
    the plan (of the counted size, nops and nchunks as counted before) */
@@ -219,8 +219,8 @@ static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nops, long nchu
   const int n = p->n, K = FTCAS_LU_CHUNK;
   long kops = 0, kch = 0;
   int* row_op = plan;
-  int* sol_ptr = plan ? plan_sol_ptr(plan, n) : NULL;
-  int* ops = plan ? plan_ops(plan, n) : NULL;
+  int* sol_ptr = plan ? plan + sol_ptr_at(n) : NULL;
+  int* ops = plan ? plan + ops_at(n) : NULL;
   int* sol_col = plan ? ops + nops : NULL;
   int* sol_src = plan ? sol_col + nchunks : NULL;
   for (int i = 0; i < n; ++i) {
@@ -257,7 +257,8 @@ void ftcas_lu_plan_build(const ftcas_lu_pattern* p, int* plan, int* iwork) {
 }
 
 long ftcas_lu_planned_size(const ftcas_lu_pattern* p, const int* plan) {
-  return (long)p->nnz_lu + 1 + FTCAS_LU_CHUNK * (long)plan[p->n + 1 + 2 * p->n] + 2L * p->n;
+  const long nchunks = plan[sol_ptr_at(p->n) + 2 * p->n];
+  return (long)p->nnz_lu + 1 + FTCAS_LU_CHUNK * nchunks + 2L * p->n;
 }
 
 /* four independent partial results break the add / max latency chains of the row loops */
@@ -307,7 +308,7 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
   const int* colind = p->colind;
   const int* diag = p->diag;
   const int* row_op = plan;
-  const int* ops = plan_ops((int*)plan, n);
+  const int* ops = plan + ops_at(n);
   for (int q = 0; q < nnz; ++q) lu[q] = 0.0;
   for (int q = 0; q < p->nnz_a; ++q) lu[p->a2lu[q]] += a[q];
   for (int i = 0; i < n; ++i) {
@@ -349,7 +350,7 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
     inv_pivot[i] = 1.0 / lu[d];
   }
   /* the solve's copy of the factors, in its chunks */
-  const long nchunks = plan_sol_ptr((int*)plan, n)[2 * n];
+  const long nchunks = plan[sol_ptr_at(n) + 2 * n];
   const int* sol_src = ops + row_op[n] + nchunks;
   double* sol = lu + nnz + 1;
   lu[nnz] = 0.0;                      /* read where a chunk has no entry */
@@ -376,8 +377,8 @@ void ftcas_lu_solve_planned(const ftcas_lu_pattern* p, const int* plan, const do
                             double* b, double* work) {
   const int n = p->n;
   const int* perm = p->perm;
-  const int* sol_ptr = plan_sol_ptr((int*)plan, n);
-  const int* sol_col = plan_ops((int*)plan, n) + plan[n];
+  const int* sol_ptr = plan + sol_ptr_at(n);
+  const int* sol_col = plan + ops_at(n) + plan[n];
   const double* val = lu + p->nnz_lu + 1;
   const double* near = val + FTCAS_LU_CHUNK * (long)sol_ptr[2 * n];
   for (int i = 0; i < n; ++i) work[i] = b[perm[i]];

@@ -969,14 +969,15 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
      * gets past */
     stalled = fresh && !(err <= 0.9 * prev_err) ? stalled + 1 : 0;
     /* converged: this correction within the tolerance, or the error left after it, theta / (1 - theta) of
-     * it for an iteration contracting by theta = err / prev_err (Hairer & Wanner's test), so the iteration
-     * that would only confirm this one is not run. theta from the third correction on: the first is the
+     * it for an iteration contracting by theta = err / prev_err <= 1/4 (Hairer & Wanner's test), so the
+     * iteration that would only confirm this one is not run. theta from the third correction on: the first is the
      * predictor's error, where the iteration is least linear. (Tried in the eighth session, and again in
      * the tenth, it ran the uniformity rig's 1 ms steps into a state no halving got past: the tread's
      * forces jumped at touch-down, normal and tangential, which they no longer do: tread.py.) */
-    const double theta = it > 2 ? err / prev_err : 1.0;
-    const int converged = err <= 1.0 || (theta <= 0.25 && err * theta / (1.0 - theta) <= 1.0);
-    fresh = !(err <= 0.25 * prev_err);
+    const int contracting = err <= 0.25 * prev_err;   /* fast enough to keep the factors */
+    const double theta = err / prev_err;
+    const int converged = err <= 1.0 || (it > 2 && contracting && err * theta / (1.0 - theta) <= 1.0);
+    fresh = !contracting;
     prev_err = err;
     if (!isfinite(err)) {
       char buf[32];

@@ -8,18 +8,19 @@ road plane (height and normal at the tip) the block is compressed by ``pen`` and
     F_n = min(max(0, c_n pen + d_n pen'), 2 c_n pen)
 
 (the damping force at most the elastic one, so that F_n starts from zero at touch-down as a real block's
-does, instead of jumping to d_n pen': see ``define``) and its tip, whose position on the road is kept between steps (modes ``tip_x``, ``tip_y``),
-obeys the massless force balance (FTire's road contact equations)
+does, instead of jumping to d_n pen': see ``define``) and its tip, whose position on the road is kept
+between steps (modes ``tip_x``, ``tip_y``), obeys the massless force balance (FTire's road contact equations)
 
     sign(v) mu F_n + d (v - v_B) + c (x - x_B) = 0.
 
 Discretised with backward Euler over the step h, the tip velocity has a closed form: with
 G = d (v_B - v_road) + c (x_B - x_n - h v_road), a sticking tip pulls with G, in a step up to the adhesion
 limit mu(0) F_n (so that its force, like F_n, starts from zero at touch-down and ends at zero at
-lift-off), a sliding one with mu F_n G/|G| once |G| > mu F_n. So the tip never becomes a global unknown: its force
-is an exact, differentiable function of the belt state, and its Jacobian is condensed into the belt's. The tip
-position and the stick/slide state are updated after each accepted step; a tip starts sliding when
-|G| exceeds the adhesion limit and sticks again when its slip speed falls below ``stick_speed``.
+lift-off), a sliding one with mu F_n G/|G| once |G| > mu F_n. So the tip never becomes a global
+unknown: its force is an exact, differentiable function of the belt state, and its Jacobian is condensed
+into the belt's. The tip position and the stick/slide state are updated after each accepted step; a tip
+starts sliding when |G| exceeds the adhesion limit and sticks again when its slip speed falls below
+``stick_speed``.
 """
 from __future__ import annotations
 
