@@ -17,6 +17,8 @@ struct ftcas_instance {
   double t;
   double *x, *v, *acc;                /* acc = [a (nq); z' (nz)] */
   double *x_old, *v_old, *acc_old;
+  double* acc_prev;                   /* acc where the last accepted step began, if it was of size h_prev */
+  double h_prev;                      /* 0: no such step (a new state, a static solve) */
   double *u, *ua, *u_depth;           /* ua: inputs at the alpha point; u_depth: (FTCAS_MAX_DEPTH+1) x nu inputs of halved steps */
   double *modes;
   double *xa, *va, *acc_m;            /* evaluation point of the alpha scheme */
@@ -81,7 +83,7 @@ static void work_max(ftcas_work_fn f, int* a, int* r, int* iw, int* w) {
 
 void ftcas_free(ftcas_instance* s) {
   if (!s) return;
-  free(s->x); free(s->v); free(s->acc); free(s->x_old); free(s->v_old); free(s->acc_old);
+  free(s->x); free(s->v); free(s->acc); free(s->x_old); free(s->v_old); free(s->acc_old); free(s->acc_prev);
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
@@ -464,7 +466,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
   const int nx = m->nx, nqz = m->nq + m->nz;
   s->x = dalloc(nx, &ok); s->x_old = dalloc(nx, &ok); s->xa = dalloc(nx, &ok);
   s->v = dalloc(m->nq, &ok); s->v_old = dalloc(m->nq, &ok); s->va = dalloc(m->nq, &ok);
-  s->acc = dalloc(nqz, &ok); s->acc_old = dalloc(nqz, &ok); s->acc_m = dalloc(nqz, &ok);
+  s->acc = dalloc(nqz, &ok); s->acc_old = dalloc(nqz, &ok); s->acc_prev = dalloc(nqz, &ok); s->acc_m = dalloc(nqz, &ok);
   s->u = dalloc(m->nu, &ok); s->ua = dalloc(m->nu, &ok);
   s->u_depth = dalloc((size_t)(FTCAS_MAX_DEPTH + 1) * (m->nu ? m->nu : 1), &ok);
   s->modes = dalloc(m->nmode, &ok);
@@ -636,6 +638,7 @@ int ftcas_set_state(ftcas_instance* s, double t, const double* x, const double* 
   s->t = t;
   s->act_valid = 0;                   /* a new state: the next step screens from scratch */
   s->lu_h = 0.0;                      /* ... and factors afresh */
+  s->h_prev = 0.0;                    /* ... and predicts from this state alone */
   if (x) memcpy(s->x, x, sizeof(double) * m->nx);
   if (v) memcpy(s->v, v, sizeof(double) * m->nq);
   if (modes) memcpy(s->modes, modes, sizeof(double) * m->nmode);
@@ -682,6 +685,7 @@ int ftcas_initialize(ftcas_instance* s) {
   double err = INFINITY;
   s->act_valid = 0;
   s->lu_h = 0.0;                      /* initialisation factors another matrix into lu */
+  s->h_prev = 0.0;                    /* ... and sets new accelerations */
   memset(s->acc, 0, sizeof(double) * nqz);
   for (int it = 0; it < m->newton_max_iter; ++it) {
     if ((st = assemble(s, s->x, s->v, s->acc, s->u, s->modes, s->t, c, s->r, s->jac))) return st;
@@ -709,6 +713,7 @@ int ftcas_static(ftcas_instance* s, int max_iter) {
   int st, worst = -1;
   s->act_valid = 0;
   s->lu_h = 0.0;                      /* static solves factor other matrices into lu */
+  s->h_prev = 0.0;
   memset(s->v, 0, sizeof(double) * m->nq);
   memset(s->acc, 0, sizeof(double) * (m->nq + m->nz));
   for (int it = 0; it < max_iter; ++it) {
@@ -921,9 +926,17 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   memcpy(s->v_old, s->v, sizeof(double) * nq);
   memcpy(s->acc_old, s->acc, sizeof(double) * nqz);
   for (int j = 0; j < m->nu; ++j) ua[j] = (1.0 - af) * u_next[j] + af * s->u[j];
-  /* predictor: constant acceleration */
-  for (int i = 0; i < nq; ++i) s->x[i] += h * s->v[i] + 0.5 * h * h * s->acc[i];
-  for (int i = nq; i < nqz; ++i) s->x[i] += h * s->acc[i];
+  /* predictor: the end of the step's acceleration (and first-order rate) as it was two steps back, a_{n+1} =
+   * a_{n-1}, after a step of the same size, else as at its start (constant acceleration). The trapezoidal
+   * rule leaves the stiff part of the accelerations alternating from step to step (its amplification -> -1
+   * as h omega -> infinity; the tread's and side walls' contact and friction forces excite it at every
+   * step), which a_{n-1} predicts and a_n gets wrong by twice its size; the smooth part it predicts to
+   * 2 h a' instead of h a'. rt: 3.95 -> 3.36 Newton iterations a step. (Tried: the trend
+   * a_n + (a_n - a_{n-1}), 4.2 iterations; -a_n / 2, 3.3 but more factorisations; a_n + a_{n-1} - a_{n-2},
+   * exact for a trend plus the alternation, 3.4.) */
+  const double* a_pred = s->h_prev == h ? s->acc_prev : s->acc;
+  for (int i = 0; i < nq; ++i) s->x[i] += h * s->v[i] + h * h * ((0.5 - b) * s->acc[i] + b * a_pred[i]);
+  for (int i = nq; i < nqz; ++i) s->x[i] += h * ((1.0 - g) * s->acc[i] + g * a_pred[i]);
 
   /* elements out of reach at the predicted end of the step are left out of its iterations */
   int n_far = 0;
@@ -1017,6 +1030,8 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       s->stats.last_newton_iterations = it;
       if (h < s->stats.min_step) s->stats.min_step = h;
       s->act_valid = 1;               /* every screened element was looked at in this step */
+      memcpy(s->acc_prev, s->acc_old, sizeof(double) * nqz);   /* the next step's predictor */
+      s->h_prev = h;
       return update_modes_after_step(s, h, screened);
     }
     st = FTCAS_ERR_NEWTON;

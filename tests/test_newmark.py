@@ -123,3 +123,38 @@ def test_generalized_alpha_keeps_low_modes():
     res = inst.simulate(10 * steps_per_period, h)
     energy = res.output("kinetic_energy") + res.output("potential_energy")
     assert 1 - energy[-1] / energy[0] < 1e-3
+
+
+def test_predictor_follows_the_stiff_modes_alternation():
+    """The step's predictor takes the acceleration of two steps back (ftcas_step.c). The trapezoidal rule
+    leaves a stiff mode (omega h >> 1) alternating from step to step, a_{n+1} ~ -a_n, which a_{n-1} predicts
+    to a fraction 4 / (omega h) of the constant-acceleration predictor's error. On a linear oscillator the
+    first correction lands on the solution, so it is the predictor's error itself: with the tolerance
+    between the two predictors' errors (from the closed-form recurrence below, not the C code), every step
+    after the first converges on that one correction, and the motion is the trapezoidal rule's exactly.
+    (150 steps: the alternation's envelope turns by 4 / (omega h) a step, 0.6 rad in all, so neither error
+    passes through zero.)"""
+    omega_h, amplitude, n = 1000.0, 1e-9, 150          # errors ~ (omega h)^2 x: a tolerance below 1
+    omega = 2 * math.pi
+    h = omega_h / omega
+    # the trapezoidal rule on x'' = -omega^2 x: x1 = x0 + h v0 + h^2 / 4 (a0 + a1), v1 = v0 + h / 2 (a0 + a1)
+    x, v, a = [amplitude], [0.0], [-omega ** 2 * amplitude]
+    for _ in range(n):
+        x1 = (x[-1] + h * v[-1] + h * h / 4 * a[-1]) / (1 + omega_h ** 2 / 4)
+        a.append(-omega ** 2 * x1)
+        v.append(v[-1] + h / 2 * (a[-2] + a[-1]))
+        x.append(x1)
+    x, a = np.array(x), np.array(a)
+    constant = h * h / 4 * np.abs(a[2:] - a[1:-1])      # x_{n+1} - prediction, from step n >= 1
+    two_back = h * h / 4 * np.abs(a[2:] - a[:-2])
+    assert np.max(two_back) < 4.0 / omega_h * np.min(constant)
+    tol = math.sqrt(np.max(two_back) * np.min(constant))
+    inst = compiled(oscillator(), scheme=newmark()).instance()
+    inst.reset(x=[amplitude])
+    inst.initialize()
+    inst.set_newton_tolerance(tol / inst.flat.nominal[0], 0.0)     # in units of the position's nominal
+    res = inst.simulate(n, h)
+    stats = inst.stats()
+    # the first step predicts with constant acceleration (no step before it): a second correction
+    assert stats["newton_iterations"] == 2 + (n - 1)
+    np.testing.assert_allclose(res.x[:, 0], x[1:], rtol=1e-9, atol=1e-12 * amplitude)
