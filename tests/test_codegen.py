@@ -10,7 +10,48 @@ from ftcas.runtime.native import compile_model
 from helpers import example, oscillator
 from test_convergence import pendulum, series_springs, standard_linear_solid
 
+class CrankSpring(Component):
+    """A crank pin on a carriage, held by a stiffening spring-damper to a fixed point: a force at a point moved
+    non-linearly by two ports' dofs (carriage x, y and turn; the crank's arc, length change and tilt)."""
+
+    def define(self, e) -> None:
+        r = e.parameter("r", 0.05, unit="m", positive=True)
+        k = e.parameter("k", 4.0e3, unit="N/m", positive=True)
+        k3 = e.parameter("k3", 2.0e7, unit="N/m^3", min=0.0)
+        d = e.parameter("d", 3.0, unit="N s/m", min=0.0)
+        a, b = e.port("a", 3), e.port("b", 3)
+        q, v = ca.vertcat(a.q, b.q), ca.vertcat(a.v, b.v)
+        turn = a.q[2] + b.q[0] / r
+        arm = (r + b.q[1]) * ca.vertcat(ca.sin(turn), ca.cos(turn) * ca.cos(b.q[2]), ca.cos(turn) * ca.sin(b.q[2]))
+        pin = ca.vertcat(a.q[0], a.q[1], 0.0) + arm
+        s = pin - ca.DM([0.01, 0.04, 0.002])
+        force = -(k + k3 * ca.sumsqr(s)) * s - d * ca.jtimes(pin, q, v)
+        if self.options["at"]:
+            e.apply_at((a, b), pin, force)
+        else:
+            for port in (a, b):
+                e.apply(port, ca.mtimes(ca.jacobian(pin, port.q).T, force))
+
+
+class ThreeDofs(Component):
+    """Three dofs of mass m (nominal 10 mm), exposed as port x."""
+
+    def define(self, e) -> None:
+        m = e.parameter("m", 1.0, unit="kg", positive=True)
+        e.expose("x", *[e.dof(f"x{i}", mass=m, nominal=1e-2) for i in range(3)])
+
+
+def crank(at: bool = True):
+    from ftcas.modeling.system import System
+    sys_ = System("crank" if at else "crank_plain")
+    pin = sys_.add("pin", CrankSpring(at=at))
+    for name, m in (("a", 0.4), ("b", 0.1)):
+        sys_.connect(pin.port(name), sys_.add(name, ThreeDofs(), m=m).port("x"))
+    return sys_
+
+
 SYSTEMS = {
+    "point_force": crank,
     "chain": lambda: example("spring_chain", n=7, d=3.0, k3=2.0e9),
     "ring": lambda: example("ring_of_masses", n=12, d=0.2),
     "maxwell": standard_linear_solid,
@@ -435,3 +476,38 @@ def test_parameter_only_values_are_computed_once_per_element():
             if lay.name in ("belt", "link", "joint"):
                 assert not ops & {ca.OP_SIN, ca.OP_COS}, f"{lay.name}: trigonometry of parameters in every call"
     assert {"belt", "link", "joint", "tread"} <= hoisted
+
+
+def test_force_at_a_point_is_the_plain_product_with_a_smaller_jacobian():
+    """apply_at (the chain rule through the force) gives the residual and step Jacobian of applying
+    (d point / d q)^T force on each port, with fewer instructions for the Jacobian."""
+    at, plain = crank(True).flatten(), crank(False).flatten()
+    i_at, i_plain = compile_model(at).instance(), compile_model(plain).instance()
+    for seed in range(3):
+        x, v = _point(at, seed)
+        for c in ((1.0, 0.7, 0.3, 0, 0), (0.5, 30.0, 900.0, 0, 0)):
+            r1, j1 = i_at.evaluate(x, v, t=0.3, c=c)
+            r2, j2 = i_plain.evaluate(x, v, t=0.3, c=c)
+            np.testing.assert_allclose(r1, r2, rtol=1e-13, atol=1e-13 * np.abs(r2).max())
+            np.testing.assert_allclose(_dense(at, j1), _dense(plain, j2), rtol=1e-12,
+                                       atol=1e-12 * np.abs(j2).max())
+    n_at, n_plain = ([f.kernels[a.kernel_index].eval.n_instructions() for a in f.arrays if a.name == "pin"][0]
+                     for f in (at, plain))
+    assert n_at < n_plain             # 561 against 579 here; a tread block 4912 against 6454
+
+
+class _BadPointForce(Component):
+    def define(self, e) -> None:
+        a = e.port("a")
+        if self.options["what"] == "size":
+            e.apply_at((a,), ca.vertcat(a.q, a.q), ca.vertcat(1.0, 2.0, 3.0))
+        else:
+            e.apply_at((e.port("t", kind="state"),), a.q, a.q)
+
+
+@pytest.mark.parametrize("what, message", [("size", "point has 2 coordinates, its force 3"),
+                                           ("kind", "apply_at acts on dof ports")])
+def test_force_at_a_point_declaration_errors(what, message):
+    from ftcas.errors import ModelError
+    with pytest.raises(ModelError, match=message):
+        _BadPointForce(what=what).build()

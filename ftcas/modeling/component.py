@@ -160,6 +160,8 @@ class ElementBuilder:
         self.coefficients = ca.SX.sym("c", 6)
         # (target key, expression): target key is ("var", name) or ("port", name, index)
         self.contributions: list[tuple[tuple, ca.SX]] = []
+        # (point, force, ports) of apply_at: generalized forces -(d point / d q_port)^T force on the ports
+        self.point_forces: list[tuple[ca.SX, ca.SX, tuple[Port, ...]]] = []
         self.mass_terms: list[tuple[list[tuple], ca.SX]] = []
         #: helpers that build shared sub-expressions once per element (e.g. the rim frame) keep them here
         self.shared: dict[str, object] = {}
@@ -287,6 +289,22 @@ class ElementBuilder:
     def apply(self, target, force) -> None:
         """Apply a generalized force (N, N m) on a dof or a dof port."""
         self._contribute(target, force, "dof", -1.0)
+
+    def apply_at(self, ports, point, force) -> None:
+        """Apply ``force`` acting at ``point`` (vectors in one frame) on the dof ports whose positions move the
+        point: on each port the generalized force (d point / d q_port)^T force, as ``apply`` with that product.
+        Declared this way, the kernel's Jacobian takes the product by the chain rule through the force, J =
+        G^T (d force / d x) + (d G^T / d q) force with G = d point / d q, which shares the force's derivative
+        across the ports' rows instead of differentiating each row of G^T force on its own."""
+        point, force = ca.SX(point), ca.SX(force)
+        if point.numel() != force.numel():
+            raise ModelError(f"{self.component_name}: apply_at's point has {point.numel()} coordinates, its force "
+                             f"{force.numel()}")
+        ports = tuple(ports)
+        for port in ports:
+            if not isinstance(port, Port) or port.kind != "dof":
+                raise ModelError(f"{self.component_name}: apply_at acts on dof ports, got {port!r}")
+        self.point_forces.append((point, force, ports))
 
     def der(self, target, rate) -> None:
         """Add a rate (a flux, when several elements feed one state) to a first-order state."""

@@ -166,6 +166,20 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
     for target, expr in b.contributions:
         r[index[key_of(target)]] = r[index[key_of(target)]] + expr
     r = ca.vertcat(*r) if nx else ca.SX(0, 1)
+    r_rest = r
+    # apply_at's forces: each the residual -G^T f_bar, linear in a stand-in f_bar for its force f
+    point_terms = []
+    for point, force, ports in b.point_forces:
+        f_bar = ca.SX.sym("f_bar", force.numel())
+        r_bar = [ca.SX(0)] * nx
+        for port in ports:
+            gen = ca.mtimes(ca.jacobian(point, port.q).T, f_bar)
+            for i in range(port.size):
+                k = index[("port", port.name, i)]
+                r_bar[k] = r_bar[k] - gen[i]
+        r_bar = ca.vertcat(*r_bar)
+        point_terms.append((r_bar, f_bar, force))
+        r = r + ca.substitute(r_bar, f_bar, force)
 
     # the exact local Jacobian of the integrator's residual, combined with its coefficients: d r / d x_{n+1}
     # = c0 dr/dq + c1 dr/dv + c2 dr/da (+ c3 dr/dz, c4 dr/dw), taken as one derivative along the shifts
@@ -178,10 +192,19 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         if n:
             unknowns.append(sym)
             shifts.append(sym + coefficient * eps[lo:lo + n])
+
+    def along_shifts(expr):
+        shifted = ca.substitute(expr, ca.vertcat(*unknowns), ca.vertcat(*shifts))
+        return ca.substitute(ca.jacobian(shifted, eps), eps, ca.DM.zeros(nx))
+
     jac = ca.SX(0, 0)
     if nx:
-        shifted = ca.substitute(r, ca.vertcat(*unknowns), ca.vertcat(*shifts))
-        jac = ca.substitute(ca.jacobian(shifted, eps), eps, ca.DM.zeros(nx))
+        # apply_at's forces by the chain rule through the force: d(-G^T f)/dx = (d(-G^T f_bar)/dx at f_bar = f)
+        # + (-G^T) df/dx (a tread block's Jacobian: 6454 -> 4912 instructions on rt, 11 378 -> 7972 on standard)
+        jac = along_shifts(r_rest)
+        for r_bar, f_bar, force in point_terms:
+            jac = jac + ca.substitute(along_shifts(r_bar), f_bar, force) + ca.mtimes(ca.jacobian(r_bar, f_bar),
+                                                                                     along_shifts(force))
 
     nqz = nq + nz
     mass = ca.SX(nqz, nqz)

@@ -196,8 +196,7 @@ class TreadBlock(BeltComponent):
         force = f_n * g["n_road"] - ca.vertcat(f_tip, g["Hx"] * f_tip[0] + g["Hy"] * f_tip[1])
         f_rim = g["rim"].to_rim(force)
         r_tip0 = g["r_base"] + g["height"] * g["n_base"]
-        for port in (g["a"], g["b"]):
-            e.apply(port, ca.mtimes(ca.jacobian(r_tip0, port.q).T, f_rim))
+        e.apply_at((g["a"], g["b"]), r_tip0, f_rim)
         return force
 
     def _contact_outputs(self, e, g: dict, force, f_n, contact, sliding, friction_power):
