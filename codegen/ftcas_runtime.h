@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 6
+#define FTCAS_ABI_VERSION 7
 
 /* status codes */
 #define FTCAS_OK 0
@@ -68,6 +68,9 @@ typedef struct {
   const double* params;    /* count * np */
   const int* jac_pos;      /* count * nnz_jac: position in the global Jacobian values, -1 = skip */
   const int* mass_pos;     /* count * nnz_mass: position in the global mass values, -1 = skip */
+  int role;                /* 0: an array; 1: its residual and Jacobian come from a fused array; 2: a fused array
+                            * (one kernel for its members' residuals and Jacobians: no outputs, updates or mass of
+                            * its own; its modes are those of its one member with modes) */
 } ftcas_array;
 
 /* ground memory (soft soil, ftcas/road/soil.py): the largest sinkage z_max (m) the soil of each cell of

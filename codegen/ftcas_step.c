@@ -267,12 +267,31 @@ static int add_element(ftcas_instance* s, const ftcas_array* a, int e, double t,
   return FTCAS_OK;
 }
 
+/* a fused array's element e has a non-finite residual: name the member element that gives it, as declared
+ * (the members are the role-1 arrays of its element count; each evaluated alone) */
+static int blame_member(ftcas_instance* s, const ftcas_array* fa, int e, const double* x, const double* v,
+                        const double* acc, const double* modes, const double* u, double t, const double* c) {
+  const ftcas_model* m = s->m;
+  for (int ib = 0; ib < m->narrays; ++ib) {
+    const ftcas_array* b = &m->arrays[ib];
+    if (b->role != 1 || b->count != fa->count) continue;
+    gather_inputs(s, b, u);
+    gather(s, b, e, x, v, acc);
+    if (call(s, b, e, K_RESIDUAL, modes, t, c, s->rloc, NULL)) continue;
+    for (int j = 0; j < b->nq + b->nz + b->nw; ++j)
+      if (!isfinite(s->rloc[j]))
+        return fail(s, FTCAS_ERR_KERNEL, "non-finite residual in element %s[%d] (local variable %d) at t=%.9g",
+                    b->name, e, j, t);
+  }
+  return FTCAS_ERR_KERNEL;            /* the fused array's own message stands */
+}
+
 /* assemble's loop over an array whose elements always contribute (no activity): the kernel's arguments
  * but the element's modes and parameters are set once for the array (with the gathers without ground,
  * some 3 % of a rolling tire's step) */
 static int assemble_all(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, const double* x,
-                        const double* v, const double* acc, const double* modes, const double* t, const double* c,
-                        double* r, double* jac) {
+                        const double* v, const double* acc, const double* modes, const double* u, const double* t,
+                        const double* c, double* r, double* jac) {
   const ftcas_fn f = jac ? k->eval : k->residual;
   const double** arg = s->arg;
   arg[0] = s->xloc; arg[1] = s->vloc; arg[2] = s->aloc; arg[3] = s->xloc + a->nq; arg[4] = s->xloc + a->nq + a->nz;
@@ -286,7 +305,7 @@ static int assemble_all(ftcas_instance* s, const ftcas_array* a, const ftcas_ker
     if (f(arg, s->res, s->iw, s->w, 0))
       return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
     const int st = add_element(s, a, e, *t, r, jac);
-    if (st) return st;
+    if (st) return a->role == 2 ? blame_member(s, a, e, x, v, acc, modes, u, *t, c) : st;
   }
   return FTCAS_OK;
 }
@@ -300,9 +319,10 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
     const ftcas_kernel* k = &m->kernels[a->kernel];
+    if (a->role == 1) continue;       /* assembled by its fused array */
     if (!k->active) {
       gather_inputs(s, a, u);
-      const int st = assemble_all(s, a, k, x, v, acc, modes, &t, c, r, jac);
+      const int st = assemble_all(s, a, k, x, v, acc, modes, u, &t, c, r, jac);
       if (st) return st;
       continue;
     }
@@ -878,7 +898,7 @@ static int update_modes_(ftcas_instance* s, double h, int skip_far) {
   const double c[6] = {0.0, 0.0, 0.0, 0.0, 0.0, h};
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
-    if (!a->nmode) continue;
+    if (!a->nmode || a->role == 2) continue;   /* a fused array reads its member's modes, which it updates */
     const int off = skip_far ? s->far_off[ia] : -1;
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
@@ -1086,7 +1106,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
   double* yy = y ? y : (g ? s->y_all : NULL);
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
-    if (!a->ny || (!y && !s->array_needed[ia])) continue;
+    if (!a->ny || a->role == 2 || (!y && !s->array_needed[ia])) continue;
     const ftcas_kernel* kk = &m->kernels[a->kernel];
     /* looked at first: the elements screened out of the last step (likely inactive still) */
     const unsigned char* hint = !y && g && s->sums_vanish[ia] && s->far_off[ia] >= 0 ? s->far_prev + s->far_off[ia]

@@ -20,13 +20,13 @@ def kernel_source(model: FlatModel) -> str:
     """C text of every kernel function plus ``ftcas_generated_kernels()``."""
     cg = ca.CodeGenerator("ftcas_kernels.c", {"casadi_int": "int", "with_header": False, "with_mem": False,
                                                "verbose": False, "indent": 2})
-    for kernel in model.kernels:
+    for kernel in model.c_kernels:
         for fn in kernel.c_functions():     # p extended by the parameter-only values (Kernel.c_params)
             cg.add(fn)
     body = cg.dump()
     table = ['', '#include "ftcas_runtime.h"', '']
     rows = []
-    for i, kernel in enumerate(model.kernels):
+    for i, kernel in enumerate(model.c_kernels):
         vanishing = "0"
         if kernel.vanishing:
             vanishing = f"ftcas_vanishing_{i}"

@@ -71,17 +71,17 @@ def model_data_source(flat: FlatModel) -> str:
            '#include <math.h>', '#include <string.h>', '#include "ftcas_model_data.h"',
            'const ftcas_kernel* ftcas_generated_kernels(int* n);', '']
     arrays = []
-    for i, lay in enumerate(flat.arrays):
+    for i, lay in enumerate(flat.c_arrays):
         k = lay.kernel
         p = f"a{i}"
         params = k.c_params(lay.params)          # with the parameter-only values the C functions read
         out += [_ints(f"{p}_xmap", lay.xmap), _ints(f"{p}_umap", lay.umap), _doubles(f"{p}_params", params),
                 _ints(f"{p}_jac_pos", lay.jac_pos), _ints(f"{p}_mass_pos", lay.mass_pos)]
         arrays.append("  {\"%s\", %d, %d, %d, %d, %d, %d, %d, %d, %d, %d, %d, %s_xmap, %s_umap, %d, %d, %s_params, "
-                      "%s_jac_pos, %s_mass_pos}" % (
+                      "%s_jac_pos, %s_mass_pos, %d}" % (
                           lay.name, lay.kernel_index, lay.count, k.nq, k.nz, k.nw, len(k.mode_names),
                           len(k.input_names), params.shape[1], len(k.output_names), lay.jac_pos.shape[1],
-                          lay.mass_pos.shape[1], p, p, lay.mode_off, lay.y_off, p, p, p))
+                          lay.mass_pos.shape[1], p, p, lay.mode_off, lay.y_off, p, p, p, lay.role))
     lu = flat.lu
     out += [_ints("jac_rowptr", flat.jac_rowptr), _ints("jac_colind", flat.jac_colind),
             _ints("mass_rowptr", flat.mass_rowptr), _ints("mass_colind", flat.mass_colind),
@@ -99,7 +99,7 @@ def model_data_source(flat: FlatModel) -> str:
     out.append(f"""
 static ftcas_model model = {{
   FTCAS_ABI_VERSION, {flat.nq}, {flat.nz}, {flat.nw}, {flat.nx}, {flat.nu}, {flat.nmode}, {flat.ny},
-  {len(flat.arrays)}, {len(flat.kernels)}, arrays, 0,
+  {len(flat.c_arrays)}, {len(flat.c_kernels)}, arrays, 0,
   {flat.jac_nnz}, jac_rowptr, jac_colind,
   {int(flat.mass_rowptr[-1])}, mass_rowptr, mass_colind, mass_to_jac,
   {{{lu.n}, {lu.nnz_a}, {lu.nnz_lu}, lu_rowptr, lu_colind, lu_diag, lu_perm, lu_a2lu}},

@@ -69,3 +69,29 @@ def test_tire_jacobian_matches_finite_differences(loaded, h):
             scale = max(np.abs(J[:, k]).max(), 1.0)
             np.testing.assert_allclose(J[:, k], fd, rtol=1e-4, atol=1e-5 * scale,
                                        err_msg=f"column {k} ({f.var_names[k]}), d/d{block}, h={h}")
+
+
+def test_fused_arrays_assemble_what_their_members_do(loaded):
+    """The compiled step assembles the belt node's structure arrays (node, side wall, Maxwell arms, friction
+    elements, links, joints) through one fused kernel: the same residual and step Jacobian as the arrays one
+    by one (flatten with fuse=False), with the friction elements' modes read where they lie."""
+    from ftcas.modeling.flat import flatten
+    from ftcas.runtime.native import compile_model
+    tire, inst, x, v, u = loaded
+    f = tire.flat
+    assert [lay.name for lay in f.fused] == ["belt+sidewall+maxwell+hysteresis+link+joint"]
+    fused = f.fused[0]
+    assert {f.arrays[i].name for i in fused.members} == {"belt", "sidewall", "maxwell", "hysteresis", "link", "joint"}
+    assert all(f.arrays[i].role == 1 for i in fused.members) and fused.role == 2
+    assert fused.kernel.nx == 3 * (4 + tire.params.shapes) + 4      # a node and its two neighbours, four states
+    plain = flatten(tire.system, scheme=f.scheme, newton=f.newton, fuse=False)
+    assert not plain.fused
+    separate = compile_model(plain).instance()
+    modes = inst.modes.copy()
+    sliding = [i for i, n in enumerate(f.mode_names) if n.endswith("radial_sliding")]
+    modes[sliding[::2]] = 1.0                        # some friction elements sliding: their modes matter
+    for c in ((1.0, 0.7, 0.3, 1.0, 1.0), (0.5, 40.0, 1600.0, 0.2, 1.0)):
+        r1, j1 = inst.evaluate(x, v, u=u, modes=modes, t=0.1, c=c, h=2e-4)
+        r2, j2 = separate.evaluate(x, v, u=u, modes=modes, t=0.1, c=c, h=2e-4)
+        np.testing.assert_allclose(r1, r2, rtol=1e-12, atol=1e-13 * np.abs(r2).max())
+        np.testing.assert_allclose(j1, j2, rtol=1e-12, atol=1e-13 * np.abs(j2).max())

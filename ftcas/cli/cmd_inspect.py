@@ -66,6 +66,9 @@ def summary(flat) -> dict:
         "input_names": list(flat.input_names),
         "global_outputs": list(flat.global_output_names),
         "components": component_rows(flat),
+        # the compiled step's fused arrays: one kernel call per element for several declared arrays
+        "fused": [{"name": lay.name, "members": [flat.arrays[i].name for i in lay.members], "count": lay.count,
+                   "unknowns": lay.kernel.nx, "jacobian_entries": int(lay.jac_pos.shape[1])} for lay in flat.fused],
     }
 
 
@@ -120,6 +123,8 @@ def print_tables(info: dict) -> None:
         ("algebraic (w)", info["algebraic"]), ("unknowns", info["unknowns"]),
         ("inputs", info["inputs"]), ("parameters", info["parameters"]),
         ("elements", info["elements"]), ("kernels", info["kernels"]),
+        ("fused in the compiled step", "; ".join(f"{f['name']} ({f['unknowns']} unknowns, {f['jacobian_entries']} "
+                                                  f"Jacobian entries)" for f in info["fused"]) or "-"),
         ("Jacobian size", f"{info['jacobian_size']} x {info['jacobian_size']}"),
         ("Jacobian non-zeros", info["jacobian_nnz"]),
         ("Jacobian density", f"{info['jacobian_density']:.4g}"),

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..discretize.scheme import NewtonOptions, Scheme, newmark
 from ..errors import ModelError
-from .kernel import ARG_NAMES, Kernel
+from .kernel import ARG_NAMES, FusedMember, Kernel, fuse_kernels
 from .system import System
 
 GROUND = -1
@@ -40,6 +40,10 @@ class ArrayLayout:
     params: np.ndarray        # count x np
     jac_pos: np.ndarray       # count x nnz_jac position in the global Jacobian values, -1 skip
     mass_pos: np.ndarray      # count x nnz_mass position in the global mass values, -1 skip
+    # 0: an array as declared; 1: its residual and Jacobian come from a fused array (FlatModel.fused);
+    # 2: a fused array (residual and Jacobian of its members, nothing else)
+    role: int = 0
+    members: tuple[int, ...] = ()   # a fused array's members (indices into FlatModel.arrays)
 
 
 @dataclass
@@ -100,6 +104,23 @@ class FlatModel:
     mass_to_jac: np.ndarray
     system: System = field(repr=False, default=None)
     ground_memory: GroundMemory | None = field(repr=False, default=None)
+    #: arrays that assemble several declared arrays' residuals and Jacobians in one kernel call per element
+    #: (flatten's ``fuse``): the compiled step's, after ``arrays``; the symbolic view does without them
+    fused: list[ArrayLayout] = field(default_factory=list)
+
+    @property
+    def c_arrays(self) -> list[ArrayLayout]:
+        """The arrays of the compiled model: the declared ones, then the fused ones."""
+        return self.arrays + self.fused
+
+    @property
+    def c_kernels(self) -> list[Kernel]:
+        """The kernels of the compiled model, in the order its arrays' kernel indices count them."""
+        extra = []
+        for lay in self.fused:
+            if lay.kernel not in extra:
+                extra.append(lay.kernel)
+        return self.kernels + extra
 
     # -- sizes --------------------------------------------------------------------------
     @property
@@ -322,7 +343,11 @@ def _owned_position(arr, vname: str) -> int:
     return owned.index(vname)
 
 
-def flatten(system: System, scheme: Scheme | None = None, newton: NewtonOptions | None = None) -> FlatModel:
+def flatten(system: System, scheme: Scheme | None = None, newton: NewtonOptions | None = None,
+            fuse: bool = True) -> FlatModel:
+    """The system's global unknowns, index maps and patterns. ``fuse``: arrays without activity that act on
+    the same unknowns assemble through one fused kernel in the compiled step (:func:`_fused_arrays`); the
+    symbolic view and every name stay those of the declared arrays."""
     if not system.arrays:
         raise ModelError(f"system {system.name!r} has no elements")
     scheme = scheme or newmark()
@@ -443,8 +468,9 @@ def flatten(system: System, scheme: Scheme | None = None, newton: NewtonOptions 
             gidx += list(lay.y_off + elems * ny + lay.kernel.output_names.index(oname))
         gptr.append(len(gidx))
 
+    fused = _fused_arrays(layouts, var_kinds, input_names, all_jac, nx, len(kernels)) if fuse else []
     i32 = lambda a: np.ascontiguousarray(a, dtype=np.int32)  # noqa: E731
-    for lay in layouts:
+    for lay in layouts + fused:
         lay.xmap, lay.umap = i32(lay.xmap), i32(lay.umap)
         lay.jac_pos, lay.mass_pos = i32(lay.jac_pos), i32(lay.mass_pos)
         lay.params = np.ascontiguousarray(lay.params, dtype=float)
@@ -457,5 +483,117 @@ def flatten(system: System, scheme: Scheme | None = None, newton: NewtonOptions 
         global_output_names=gout_names, gout_ptr=i32(gptr), gout_idx=i32(gidx),
         jac_rowptr=i32(jac_rowptr), jac_colind=i32(all_jac % nx),
         mass_rowptr=i32(mass_rowptr), mass_colind=i32(all_mass % nx),
-        mass_to_jac=i32(np.searchsorted(all_jac, all_mass)), system=system,
+        mass_to_jac=i32(np.searchsorted(all_jac, all_mass)), system=system, fused=fused,
     )
+
+
+#: the most local unknowns a fused kernel takes (a belt node with its two neighbours and the side walls'
+#: states: 25 on a car tire with three lateral shapes)
+FUSE_MAX_LOCALS = 40
+_KIND_ORDER = {"dof": 0, "state": 1, "algebraic": 2}
+
+
+def _fusable(lay: ArrayLayout) -> bool:
+    k = lay.kernel
+    return (not k.has_activity and k.bound is None and lay.count > 0 and k.nx > 0
+            and bool((lay.xmap >= 0).all()))
+
+
+def _join(union: list[np.ndarray], lay: ArrayLayout) -> list[int] | None:
+    """Slots of the array's local unknowns among the union's columns (new ones appended to ``union``), if
+    every element of it meets the union's element of the same index on the same unknowns; else None and
+    ``union`` unchanged."""
+    first = {int(col[0]): i for i, col in enumerate(union)}
+    slots, new = [], []
+    for j in range(lay.xmap.shape[1]):
+        col = lay.xmap[:, j]
+        i = first.get(int(col[0]))
+        if i is None:
+            i = len(union) + len(new)
+            first[int(col[0])] = i
+            new.append(col)
+        elif not np.array_equal((union + new)[i], col):
+            return None
+        slots.append(i)
+    union.extend(new)
+    return slots
+
+
+def _fused_arrays(layouts: list[ArrayLayout], var_kinds: list[str], input_names: list[str], all_jac: np.ndarray,
+                  nx: int, nkernels: int) -> list[ArrayLayout]:
+    """Groups of arrays without activity (or grounded unknowns) whose element e acts on unknowns shared with
+    element e of the others (a belt node's side wall, Maxwell arms, friction elements, the links and joints
+    at the node), each assembled by one fused kernel: one call, gather and scatter per element instead of
+    one per member. The members keep their outputs, mode updates and mass (role 1); at most one member of
+    a group has modes, which the fused kernel reads where they lie. Parameters of the same name and the same
+    values in every element are taken once, so that the kernel's common subexpressions find what the
+    members compute alike (the node's polar deflection)."""
+    fused, cache, used = [], {}, set()
+    for start, lay0 in enumerate(layouts):
+        if start in used or not _fusable(lay0):
+            continue
+        union: list[np.ndarray] = []
+        members = [(start, _join(union, lay0))]
+        moded = bool(lay0.kernel.mode_names)
+        for j in range(start + 1, len(layouts)):
+            lay = layouts[j]
+            if j in used or not _fusable(lay) or lay.count != lay0.count or (moded and lay.kernel.mode_names):
+                continue
+            if not set(lay.xmap[0].tolist()) & {int(col[0]) for col in union}:
+                continue
+            trial = list(union)
+            slots = _join(trial, lay)
+            if slots is None or len(trial) > FUSE_MAX_LOCALS:
+                continue
+            union[:] = trial
+            members.append((j, slots))
+            moded = moded or bool(lay.kernel.mode_names)
+        if len(members) < 2:
+            continue
+        used.update(i for i, _ in members)
+        # the fused kernel's unknowns ordered [q; z; w], as every kernel's
+        order = sorted(range(len(union)), key=lambda i: _KIND_ORDER[var_kinds[int(union[i][0])]])
+        slot_of = {old: new for new, old in enumerate(order)}
+        nq, nz = (sum(var_kinds[int(union[i][0])] == kind for i in order) for kind in ("dof", "state"))
+        nw = len(order) - nq - nz
+        umap, pcols, pnames, parts = [], [], [], []
+        for i, slots in members:
+            lay = layouts[i]
+            inputs = []
+            for g in lay.umap.tolist():
+                if g not in umap:
+                    umap.append(g)
+                inputs.append(umap.index(g))
+            params = []
+            for c, name in enumerate(lay.kernel.param_names):
+                col = lay.params[:, c]
+                same = [n for n, (pn, pc) in enumerate(zip(pnames, pcols)) if pn == name and np.array_equal(pc, col)]
+                if same:
+                    params.append(same[0])
+                else:
+                    params.append(len(pcols))
+                    pnames.append(name)
+                    pcols.append(col)
+            parts.append(FusedMember(lay.kernel, tuple(slot_of[s] for s in slots), tuple(inputs), tuple(params),
+                                     bool(lay.kernel.mode_names)))
+        key = tuple((id(p.kernel), p.slots, p.inputs, p.params, p.reads_modes) for p in parts) + ((nq, nz, nw),)
+        name = "+".join(layouts[i].name for i, _ in members)
+        if key not in cache:
+            cache[key] = (fuse_kernels(f"kf{len(cache)}", name, parts, nq, nz, nw,
+                                       [input_names[g] for g in umap], len(pcols)), nkernels + len(cache))
+        kernel, kernel_index = cache[key]
+        xmap = np.column_stack([union[i] for i in order]).astype(np.int64)
+        jr, jc = kernel.jac_pattern()
+        keys = xmap[:, jr] * nx + xmap[:, jc]
+        jac_pos = np.searchsorted(all_jac, keys)
+        if not np.array_equal(all_jac[np.minimum(jac_pos, len(all_jac) - 1)], keys):
+            raise ModelError(f"fused arrays {name}: a Jacobian entry outside the model's pattern")
+        moded_member = next((layouts[i] for i, _ in members if layouts[i].kernel.mode_names), None)
+        for i, _ in members:
+            layouts[i].role = 1
+        params = np.column_stack(pcols) if pcols else np.zeros((lay0.count, 0))
+        fused.append(ArrayLayout(name, kernel_index, kernel, lay0.count, xmap, np.asarray(umap, dtype=np.int64),
+                                 moded_member.mode_off if moded_member else 0, 0, params, jac_pos,
+                                 np.zeros((lay0.count, 0), dtype=np.int64), role=2,
+                                 members=tuple(i for i, _ in members)))
+    return fused

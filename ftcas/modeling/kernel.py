@@ -318,3 +318,71 @@ def _vanishing_outputs(component: Component, b: ElementBuilder) -> tuple[str, ..
         raise ModelError(f"{component.name}: active_when(vanishing=...) names outputs it does not declare: "
                          f"{unknown}; it has {list(b.outputs)}")
     return tuple(names)
+
+
+@dataclass(frozen=True)
+class FusedMember:
+    """One array's place in a fused kernel: where its local unknowns, inputs and parameters sit in the
+    fused kernel's (slots into [q; z; w], indices into u and p), and whether the fused kernel reads its
+    modes (one member at most)."""
+    kernel: Kernel
+    slots: tuple[int, ...]
+    inputs: tuple[int, ...]
+    params: tuple[int, ...]
+    reads_modes: bool
+
+
+class _Fused(Component):
+    """Stands for the fused kernel's members in names and messages."""
+
+    def __init__(self, name: str):
+        super().__init__()
+        self.type_name = name
+
+
+def fuse_kernels(prefix: str, name: str, members: list[FusedMember], nq: int, nz: int, nw: int,
+                 input_names: list[str], npar: int) -> Kernel:
+    """One kernel for the residual and step Jacobian of several element arrays that act on the same unknowns
+    (a belt node's side wall, Maxwell arms and friction elements): the members' functions called on their
+    slices of one local view and summed. The step makes one call, one gather and one scatter per element
+    instead of one per member, and CasADi's common subexpressions find what the members share (the node's
+    polar deflection: an atan2 each). Mass, outputs and mode updates stay with the members' own arrays."""
+    nx = nq + nz + nw
+    q, v, acc = ca.SX.sym("q", nq), ca.SX.sym("v", nq), ca.SX.sym("a", nq)
+    z, w = ca.SX.sym("z", nz), ca.SX.sym("w", nw)
+    moded = [m for m in members if m.reads_modes]
+    modes = ca.SX.sym("m", len(moded[0].kernel.mode_names)) if moded else ca.SX(0, 1)
+    u, p, t, c = ca.SX.sym("u", len(input_names)), ca.SX.sym("p", npar), ca.SX.sym("t"), ca.SX.sym("c", 6)
+    x = ca.vertcat(q, z, w)
+    r, r_only, jac = ca.SX.zeros(nx), ca.SX.zeros(nx), ca.SX(nx, nx)
+    rates = 0
+    for m in members:
+        k = m.kernel
+        s = np.asarray(m.slots, dtype=np.int64)
+        sq = s[:k.nq].tolist()
+        args = [q[sq], v[sq], acc[sq], x[s[k.nq:k.nq + k.nz].tolist()], x[s[k.nq + k.nz:].tolist()],
+                modes if m.reads_modes else ca.SX(0, 1), u[list(m.inputs)], p[list(m.params)], t, c]
+        r_k, j_k = k.eval(*args)
+        # P (nx x nx_k): the member's local unknown j is the fused kernel's unknown slots[j]
+        place = ca.DM(ca.Sparsity.triplet(nx, k.nx, s.tolist(), list(range(k.nx))), 1.0)
+        r = r + ca.mtimes(place, r_k)
+        r_only = r_only + ca.mtimes(place, k.residual(*args))
+        jac = jac + ca.mtimes(ca.mtimes(place, j_k), place.T)
+        rates |= k.rates_read
+    args = [q, v, acc, z, w, modes, u, p, t, c]
+
+    def function(fname, outs, out_names, arguments=args):
+        return ca.Function(f"{prefix}_{fname}", arguments, ca.cse(list(outs)), list(ARG_NAMES), out_names)
+
+    exprs = {"eval": ([r, jac], ["r", "J"]), "mass": ([ca.SX(nq + nz, nq + nz)], ["M"]),
+             "output": ([ca.SX(0, 1)], ["y"]), "update": ([ca.SX(0, 1)], ["m_next"]), "residual": ([r_only], ["r"])}
+    c_funcs, derive = _hoisted(prefix, exprs, args, function)
+    kinds = ["dof"] * nq + ["state"] * nz + ["algebraic"] * nw
+    return Kernel(
+        c_funcs=c_funcs, derive=derive, component=_Fused(name), builder=None,
+        local=[LocalVar(kind, ("fused", i)) for i, kind in enumerate(kinds)], nq=nq, nz=nz, nw=nw,
+        param_names=[f"p{i}" for i in range(npar)], input_names=list(input_names),
+        mode_names=list(moded[0].kernel.mode_names) if moded else [], output_names=[],
+        eval=function("eval", *exprs["eval"]), residual=function("residual", *exprs["residual"]),
+        mass=function("mass", *exprs["mass"]), output=function("output", *exprs["output"]),
+        update=function("update", *exprs["update"]), rates_read=rates)

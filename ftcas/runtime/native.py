@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 6
+ABI_VERSION = 7
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -44,7 +44,7 @@ class ArrayStruct(C.Structure):
     _fields_ = [("name", C.c_char_p), ("kernel", C.c_int), ("count", C.c_int), ("nq", C.c_int), ("nz", C.c_int),
                 ("nw", C.c_int), ("nmode", C.c_int), ("nu", C.c_int), ("np", C.c_int), ("ny", C.c_int),
                 ("nnz_jac", C.c_int), ("nnz_mass", C.c_int), ("xmap", _i), ("umap", _i), ("mode_off", C.c_int),
-                ("y_off", C.c_int), ("params", _d), ("jac_pos", _i), ("mass_pos", _i)]
+                ("y_off", C.c_int), ("params", _d), ("jac_pos", _i), ("mass_pos", _i), ("role", C.c_int)]
 
 
 class SoilArrayStruct(C.Structure):
@@ -138,10 +138,10 @@ class CompiledModel:
 
         n_k = C.c_int(0)
         kernels = self.lib.ftcas_generated_kernels(C.byref(n_k))
-        if n_k.value != len(f.kernels):
-            raise SimulationError(f"compiled library has {n_k.value} kernels, model expects {len(f.kernels)}")
-        arrays = (ArrayStruct * max(len(f.arrays), 1))()
-        for i, lay in enumerate(f.arrays):
+        if n_k.value != len(f.c_kernels):
+            raise SimulationError(f"compiled library has {n_k.value} kernels, model expects {len(f.c_kernels)}")
+        arrays = (ArrayStruct * max(len(f.c_arrays), 1))()
+        for i, lay in enumerate(f.c_arrays):
             k = lay.kernel
             a = arrays[i]
             a.name = hold(lay.name.encode())
@@ -155,11 +155,12 @@ class CompiledModel:
             a.mode_off, a.y_off = lay.mode_off, lay.y_off
             a.params = _dp(params)
             a.jac_pos, a.mass_pos = _ip(hold(lay.jac_pos)), _ip(hold(lay.mass_pos))
+            a.role = lay.role
         m = ModelStruct()
         m.abi_version = ABI_VERSION
         m.nq, m.nz, m.nw, m.nx = f.nq, f.nz, f.nw, f.nx
         m.nu, m.nmode, m.ny = f.nu, f.nmode, f.ny
-        m.narrays, m.nkernels = len(f.arrays), len(f.kernels)
+        m.narrays, m.nkernels = len(f.c_arrays), len(f.c_kernels)
         m.arrays, m.kernels = arrays, kernels
         m.jac_nnz = f.jac_nnz
         m.jac_rowptr, m.jac_colind = _ip(f.jac_rowptr), _ip(f.jac_colind)
