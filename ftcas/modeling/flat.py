@@ -521,8 +521,8 @@ def _join(union: list[np.ndarray], lay: ArrayLayout) -> list[int] | None:
 
 def _fused_arrays(layouts: list[ArrayLayout], var_kinds: list[str], input_names: list[str], all_jac: np.ndarray,
                   nx: int, nkernels: int) -> list[ArrayLayout]:
-    """Groups of arrays without activity (or grounded unknowns) whose element e acts on unknowns shared with
-    element e of the others (a belt node's side wall, Maxwell arms, friction elements, the links and joints
+    """Groups of arrays, none with an activity check or a grounded unknown, whose element e acts on unknowns
+    shared with element e of the others (a belt node's side wall, Maxwell arms, friction elements, the links and joints
     at the node), each assembled by one fused kernel: one call, gather and scatter per element instead of
     one per member. The members keep their outputs, mode updates and mass (role 1); at most one member of
     a group has modes, which the fused kernel reads where they lie. Parameters of the same name and the same
