@@ -952,8 +952,8 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
    * as h omega -> infinity; the tread's and side walls' contact and friction forces excite it at every
    * step), which a_{n-1} predicts and a_n gets wrong by twice its size; the smooth part it predicts to
    * 2 h a' instead of h a'. rt: 3.95 -> 3.36 Newton iterations a step. (Tried: the trend
-   * a_n + (a_n - a_{n-1}), 4.2 iterations; -a_n / 2, 3.3 but more factorisations; a_n + a_{n-1} - a_{n-2},
-   * exact for a trend plus the alternation, 3.4.) */
+   * a_n + (a_n - a_{n-1}), 4.1-4.2 iterations; -a_n / 2, 3.3 but more factorisations; a_n + a_{n-1} - a_{n-2},
+   * exact for a trend plus the alternation, 3.4: README.) */
   const double* a_pred = s->h_prev == h ? s->acc_prev : s->acc;
   for (int i = 0; i < nq; ++i) s->x[i] += h * s->v[i] + h * h * ((0.5 - b) * s->acc[i] + b * a_pred[i]);
   for (int i = nq; i < nqz; ++i) s->x[i] += h * ((1.0 - g) * s->acc[i] + g * a_pred[i]);
