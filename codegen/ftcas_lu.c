@@ -245,7 +245,7 @@ static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nops, long nchu
   }
   if (nops_out) *nops_out = kops;
   if (nchunks_out) *nchunks_out = kch;
-  return 3L * n + 2 + kops + kch + K * kch + 2L * n;
+  return ops_at(n) + kops + kch + K * kch + 2L * n;
 }
 
 long ftcas_lu_plan_size(const ftcas_lu_pattern* p, int* iwork) { return plan_pass(p, NULL, 0, 0, iwork, NULL, NULL); }

@@ -1050,7 +1050,11 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       s->stats.last_newton_iterations = it;
       if (h < s->stats.min_step) s->stats.min_step = h;
       s->act_valid = 1;               /* every screened element was looked at in this step */
-      memcpy(s->acc_prev, s->acc_old, sizeof(double) * nqz);   /* the next step's predictor */
+      /* the next step's predictor: this step's starting acc, by swapping buffers (acc_old is written anew
+       * at the next step's start, and nothing reads it before) */
+      double* held = s->acc_prev;
+      s->acc_prev = s->acc_old;
+      s->acc_old = held;
       s->h_prev = h;
       return update_modes_after_step(s, h, screened);
     }
