@@ -360,6 +360,21 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
 
 /* s - the sum of a row part's chunks (values FTCAS_LU_CHUNK at a time from val, columns from col) times work:
    four partial sums, one per chunk position, which a compiler keeps in two vector registers */
+#if defined(__GNUC__) && !defined(FTCAS_NO_VECTOR)
+/* two lanes at a time (SSE2 on x86-64, NEON on AArch64, scalar pairs elsewhere): the same products and
+ * partial sums in the same order as the scalar loop below, so the same bits */
+typedef double ftcas_v2 __attribute__((vector_size(16), aligned(8)));
+static inline double chunk_dot(const double* val, const int* col, int c0, int c1, const double* work, double s) {
+  ftcas_v2 s01 = {0.0, 0.0}, s23 = {0.0, 0.0};
+  for (int c = c0; c < c1; ++c) {
+    const double* v = val + FTCAS_LU_CHUNK * c;
+    const double* w = work + col[c];
+    s01 += *(const ftcas_v2*)v * *(const ftcas_v2*)w;
+    s23 += *(const ftcas_v2*)(v + 2) * *(const ftcas_v2*)(w + 2);
+  }
+  return s - ((s01[0] + s01[1]) + (s23[0] + s23[1]));
+}
+#else
 static inline double chunk_dot(const double* val, const int* col, int c0, int c1, const double* work, double s) {
   double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
   for (int c = c0; c < c1; ++c) {
@@ -372,6 +387,7 @@ static inline double chunk_dot(const double* val, const int* col, int c0, int c1
   }
   return s - ((s0 + s1) + (s2 + s3));
 }
+#endif
 
 void ftcas_lu_solve_planned(const ftcas_lu_pattern* p, const int* plan, const double* lu, const double* inv_pivot,
                             double* b, double* work) {

@@ -696,6 +696,25 @@ static double correction_norm(const ftcas_instance* s, int* worst) {
   return err;
 }
 
+/* x += dx and the largest correction in units of the tolerance (of the updated x, as correction_norm), in
+ * one pass the compiler can take two entries at a time: INFINITY where some ratio is Inf or NaN, as there.
+ * The unknown it is in, for messages: correction_norm's worst */
+static double apply_correction(ftcas_instance* s) {
+  const int nx = s->m->nx;
+  const double tol = s->newton_tol, rtol = s->newton_rtol;
+  const double* restrict nominal = s->m->nominal;
+  const double* restrict dx = s->dx;
+  double* restrict x = s->x;
+  double err = 0.0, nonfinite = 0.0;
+  for (int i = 0; i < nx; ++i) {
+    x[i] += dx[i];
+    const double e = fabs(dx[i]) / (tol * nominal[i] + rtol * fabs(x[i]));
+    nonfinite += e * 0.0;             /* NaN exactly where e is Inf or NaN */
+    err = e > err ? e : err;
+  }
+  return nonfinite == nonfinite ? err : INFINITY;
+}
+
 int ftcas_initialize(ftcas_instance* s) {
   if (!s) return FTCAS_ERR_ARG;
   const ftcas_model* m = s->m;
@@ -761,6 +780,39 @@ static void kinematics(ftcas_instance* s, double h) {
   }
   for (int i = m->nq; i < m->nq + m->nz; ++i)
     s->acc[i] = (s->x[i] - s->x_old[i] - h * (1.0 - g) * s->acc_old[i]) / (g * h);
+}
+
+/* kinematics() and the point the alpha scheme evaluates at, xa, va, acc_m, in one pass: the same operations
+ * per entry, and no pointer of the instance aliases another, which lets the compiler take two at a time */
+static void alpha_point(ftcas_instance* s, double h) {
+  const ftcas_model* m = s->m;
+  const int nq = m->nq, nqz = m->nq + m->nz, nx = m->nx;
+  const double b = m->beta, g = m->gamma, af = m->alpha_f, am = m->alpha_m;
+  const double* restrict x = s->x;
+  const double* restrict x_old = s->x_old;
+  const double* restrict v_old = s->v_old;
+  const double* restrict acc_old = s->acc_old;
+  double* restrict v = s->v;
+  double* restrict acc = s->acc;
+  double* restrict xa = s->xa;
+  double* restrict va = s->va;
+  double* restrict acc_m = s->acc_m;
+  for (int i = 0; i < nq; ++i) {
+    const double a = (x[i] - x_old[i] - h * v_old[i]) / (b * h * h) - (0.5 / b - 1.0) * acc_old[i];
+    const double vi = v_old[i] + h * ((1.0 - g) * acc_old[i] + g * a);
+    acc[i] = a;
+    v[i] = vi;
+    xa[i] = (1.0 - af) * x[i] + af * x_old[i];
+    va[i] = (1.0 - af) * vi + af * v_old[i];
+    acc_m[i] = (1.0 - am) * a + am * acc_old[i];
+  }
+  for (int i = nq; i < nqz; ++i) {
+    const double a = (x[i] - x_old[i] - h * (1.0 - g) * acc_old[i]) / (g * h);
+    acc[i] = a;
+    xa[i] = (1.0 - af) * x[i] + af * x_old[i];
+    acc_m[i] = (1.0 - am) * a + am * acc_old[i];
+  }
+  for (int i = nqz; i < nx; ++i) xa[i] = (1.0 - af) * x[i] + af * x_old[i];
 }
 
 static void restore(ftcas_instance* s) {
@@ -961,10 +1013,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   /* elements out of reach at the predicted end of the step are left out of its iterations */
   int n_far = 0;
   if (!s->no_screening) {
-    kinematics(s, h);
-    for (int i = 0; i < nx; ++i) s->xa[i] = (1.0 - af) * s->x[i] + af * s->x_old[i];
-    for (int i = 0; i < nq; ++i) s->va[i] = (1.0 - af) * s->v[i] + af * s->v_old[i];
-    for (int i = 0; i < nqz; ++i) s->acc_m[i] = (1.0 - am) * s->acc[i] + am * s->acc_old[i];
+    alpha_point(s, h);
     if ((st = screen(s, 1, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, &n_far))) {
       restore(s);
       return st;
@@ -984,19 +1033,15 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   double prev_err = INFINITY;
   int stalled = 0;
   for (int it = 1; it <= m->newton_max_iter; ++it) {
-    kinematics(s, h);
-    for (int i = 0; i < nx; ++i) s->xa[i] = (1.0 - af) * s->x[i] + af * s->x_old[i];
-    for (int i = 0; i < nq; ++i) s->va[i] = (1.0 - af) * s->v[i] + af * s->v_old[i];
-    for (int i = 0; i < nqz; ++i) s->acc_m[i] = (1.0 - am) * s->acc[i] + am * s->acc_old[i];
+    alpha_point(s, h);
     double* jac = fresh ? s->jac : NULL;
     if ((st = assemble(s, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, s->r, jac))) { exhausted = 0; break; }
     add_inertia(s, s->acc_m, c_mass, c_cap, s->r, jac);
     if (fresh && (st = factor(s, t_a))) { exhausted = 0; break; }
     if (fresh) s->lu_h = h;
     solve(s);
-    for (int i = 0; i < nx; ++i) s->x[i] += s->dx[i];
     s->stats.newton_iterations++;
-    const double err = correction_norm(s, &worst);
+    const double err = apply_correction(s);
     /* no progress with a Jacobian of this very point, twice in a row: a non-smooth element flips
      * between two states (a block on a cleat edge); more iterations only repeat them, a halved step
      * gets past */
@@ -1014,6 +1059,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     prev_err = err;
     if (!isfinite(err)) {
       char buf[32];
+      correction_norm(s, &worst);
       st = fail(s, FTCAS_ERR_NEWTON, "Newton diverged at t=%.9g (h=%.3g) in %s", s->t + h, h,
                 var_name(m, worst, buf, sizeof buf));
       exhausted = 0;
@@ -1021,6 +1067,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     }
     if (stalled >= 2 && !converged) {
       char buf[32];
+      correction_norm(s, &worst);
       st = fail(s, FTCAS_ERR_NEWTON, "Newton stalled at t=%.9g (h=%.3g): the corrections stopped shrinking (%s)",
                 s->t + h, h, var_name(m, worst, buf, sizeof buf));
       exhausted = 0;
@@ -1062,6 +1109,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   }
   if (exhausted) {
     char buf[32];
+    correction_norm(s, &worst);
     fail(s, FTCAS_ERR_NEWTON, "Newton did not converge in %d iterations at t=%.9g (h=%.3g); largest correction in %s",
          m->newton_max_iter, s->t + h, h, var_name(m, worst, buf, sizeof buf));
   }

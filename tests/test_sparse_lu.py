@@ -25,10 +25,9 @@ class _CPattern(ctypes.Structure):
                 ("rowptr", _IP), ("colind", _IP), ("diag", _IP), ("perm", _IP), ("a2lu", _IP)]
 
 
-@pytest.fixture(scope="module")
-def lu_library():
+def _lu_library(*flags: str):
     sources = {name: (CODEGEN / name).read_text() for name in ("ftcas_lu.c", "ftcas_lu.h")}
-    res = build_shared(sources, "ftcas_lu_test", extra_flags=("-Wextra", "-Werror"))
+    res = build_shared(sources, "ftcas_lu_test", extra_flags=("-Wextra", "-Werror", *flags))
     lib = ctypes.CDLL(str(res.library))
     lib.ftcas_lu_factor.restype = ctypes.c_int
     lib.ftcas_lu_factor.argtypes = [ctypes.POINTER(_CPattern), _DP, _DP, _IP, ctypes.c_double, _IP]
@@ -45,6 +44,11 @@ def lu_library():
     lib.ftcas_lu_solve_planned.restype = None
     lib.ftcas_lu_solve_planned.argtypes = [ctypes.POINTER(_CPattern), _IP, _DP, _DP, _DP, _DP]
     return lib
+
+
+@pytest.fixture(scope="module")
+def lu_library():
+    return _lu_library()
 
 
 @pytest.fixture(scope="module", params=["plain", "planned"])
@@ -452,3 +456,24 @@ def test_planned_factors_equal_plain_ones(lu_library):
         np.testing.assert_allclose(planned.lu[:pat.nnz_lu], plain.lu, rtol=1e-12, atol=1e-14 * np.abs(plain.lu).max())
         b = rng.normal(size=n)
         np.testing.assert_allclose(planned.solve(b), plain.solve(b), rtol=1e-11, atol=1e-13)
+
+
+def test_two_lane_solve_gives_the_scalar_loops_bits(lu_library):
+    """The planned solve's row sums run two lanes at a time where the compiler has vector types (GCC, Clang):
+    the same products and partial sums in the same order as the scalar loop, so the same bits, on a tire's
+    ring pattern and a scattered one."""
+    scalar_library = _lu_library("-DFTCAS_NO_VECTOR")
+    rng = np.random.default_rng(11)
+    A, mask = random_dominant(rng, 60, 0.08)
+    for n, indptr, indices in (ring_pattern(80, 11), (60, *csr_of(mask, rng, shuffle=True))):
+        A = dense_from(n, indptr, indices, rng.uniform(-1.0, 1.0, len(indices)))
+        A[np.arange(n), np.arange(n)] += np.abs(A).sum(axis=1) + 0.1
+        pat = analyse(n, indptr, indices, "auto")
+        vector, scalar = LU((lu_library, "planned"), pat), LU((scalar_library, "planned"), pat)
+        a = values_from(A, indptr, indices)
+        assert vector.factor(a)[0] == scalar.factor(a)[0] == FTCAS_LU_OK
+        for _ in range(3):
+            b = rng.normal(size=n)
+            x = vector.solve(b)
+            assert np.array_equal(x, scalar.solve(b))
+            np.testing.assert_allclose(A @ x, b, rtol=1e-10, atol=1e-12)
