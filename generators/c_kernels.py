@@ -23,7 +23,7 @@ def kernel_source(model: FlatModel) -> str:
     for kernel in model.c_kernels:
         for fn in kernel.c_functions():     # p extended by the parameter-only values (Kernel.c_params)
             cg.add(fn)
-    body = cg.dump()
+    body = _inline_min_max(cg.dump())
     table = ['', '#include "ftcas_runtime.h"', '']
     rows = []
     for i, kernel in enumerate(model.c_kernels):
@@ -55,6 +55,25 @@ def kernel_source(model: FlatModel) -> str:
     table.append("  return ftcas_kernel_table;")
     table.append("}")
     return body + "\n".join(table) + "\n"
+
+
+# C99's fmax / fmin (the other operand where one is NaN), inline: libm's are calls through the PLT that GCC
+# expands only under -ffinite-math-only (about 1 % of a rolling tire's step)
+_MIN_MAX = """
+static inline double ftcas_fmax(double x, double y) { return x > y || y != y ? x : y; }
+static inline double ftcas_fmin(double x, double y) { return x < y || y != y ? x : y; }
+"""
+
+
+def _inline_min_max(body: str) -> str:
+    """CasADi's casadi_fmax / casadi_fmin helpers calling the inline versions (unchanged if their text differs)."""
+    calls = ("return fmax(x, y);", "return fmin(x, y);")
+    if not all(c in body for c in calls):
+        return body
+    for name in ("fmax", "fmin"):
+        body = body.replace(f"return {name}(x, y);", f"return ftcas_{name}(x, y);")
+    head, sep, rest = body.partition("#include <math.h>\n")
+    return head + sep + _MIN_MAX + rest if sep else body
 
 
 def library_sources(model: FlatModel) -> dict[str, str]:

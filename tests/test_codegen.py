@@ -511,3 +511,48 @@ def test_force_at_a_point_declaration_errors(what, message):
     from ftcas.errors import ModelError
     with pytest.raises(ModelError, match=message):
         _BadPointForce(what=what).build()
+
+
+def test_inline_min_max_follow_c99():
+    """The kernels' fmax / fmin are inline (generators/c_kernels.py): C99's values, the other operand where one
+    is NaN (numpy's fmax / fmin), on ordinary numbers, infinities and NaNs."""
+    import ctypes
+
+    from ftcas.generators.c_kernels import _MIN_MAX
+    from ftcas.runtime.build import build_shared
+
+    src = "#include <math.h>\n" + _MIN_MAX + (
+        "double call_max(double x, double y) { return ftcas_fmax(x, y); }\n"
+        "double call_min(double x, double y) { return ftcas_fmin(x, y); }\n")
+    lib = ctypes.CDLL(str(build_shared({"minmax.c": src}, "ftcas_minmax_test").library))
+    for name in ("call_max", "call_min"):
+        getattr(lib, name).restype = ctypes.c_double
+        getattr(lib, name).argtypes = [ctypes.c_double, ctypes.c_double]
+    values = [-2.5, -0.0, 1.0, 3.0, np.inf, -np.inf, np.nan]
+    for x in values:
+        for y in values:
+            for name, ref in (("call_max", np.fmax), ("call_min", np.fmin)):
+                got, want = getattr(lib, name)(x, y), float(ref(x, y))
+                assert got == want or (np.isnan(got) and np.isnan(want)), (name, x, y, got, want)
+
+
+class MaxStop(Component):
+    """A one-sided spring written with fmax / fmin: k max(pen, 0), at most k gap."""
+
+    def define(self, e):
+        k, gap = e.parameter("k", 1e4, positive=True), e.parameter("gap", 0.01)
+        x = e.port("x")
+        e.apply(x, ca.fmin(k * ca.fmax(-x.q - gap, 0.0), k * gap))
+
+
+def test_kernel_source_calls_the_inline_min_max():
+    """The generated kernels' casadi_fmax / casadi_fmin call the inline versions, not libm's."""
+    from ftcas.modeling.system import System
+
+    s = System("max_stop")
+    mass = s.add("mass", PointMass(), m=1.0)
+    stop = s.add("stop", MaxStop())
+    s.connect(stop.port("x"), mass.port("x"))
+    src = kernel_source(s.flatten())
+    assert "return ftcas_fmax(x, y);" in src and "return ftcas_fmin(x, y);" in src
+    assert "return fmax(" not in src and "return fmin(" not in src
