@@ -131,6 +131,51 @@ def test_friction_element_below_its_limit_is_the_spring_alone():
     assert np.max(np.abs(force)) == pytest.approx(k * ARC * amplitude, rel=1e-4)
 
 
+def test_switched_sliders_converge_on_kept_factors():
+    """A friction element whose slider switches between stick and slide every half cycle (deflection 3 F / k
+    at 50 Hz, 100 steps a cycle): its slider's state row depends on the modes (Kernel.mode_rows), and while
+    a step iterates on LU factors made before a switch, that row takes its correction from its present
+    mode (NewtonOptions.fix_switched_rows): the same motion as without (within the tolerance), in fewer
+    iterations, and the energy per cycle of the closed form 4 F (A - F / k)."""
+    from ftcas.discretize.scheme import NewtonOptions
+
+    k, limit, freq, per_cycle, cycles = 5.0e5, 30.0, 50.0, 100, 10
+    amplitude = 3 * limit / k
+    runs = {}
+    for fix in (True, False):
+        s = single_node(("hysteresis", SidewallFriction(), {"radial_stiffness": k, "radial_force": limit,
+                                                            "relaxation_time": 1e-5}),
+                        ("drive", RadialDrive(), {"k": 1e7}))
+        flat = s.flatten(newton=NewtonOptions(fix_switched_rows=fix))
+        inst = compile_model(flat).instance()
+        inst.initialize()
+        h = 1 / (freq * per_cycle)
+        n = cycles * per_cycle
+        t = h * np.arange(1, n + 1)
+        u = np.tile(inst.inputs, (n, 1))
+        u[:, flat.input_names.index("drive_w")] = amplitude * np.sin(2 * math.pi * freq * t)
+        runs[fix] = (flat, inst.simulate(n, h, u=u), inst.stats(), t)
+    flat, res, stats, t = runs[True]
+    kernel = flat.layout("hysteresis").kernel
+    assert [kernel.local[i].label for i in kernel.mode_rows] == ["radial_slider", "tangential_slider"]
+    assert [kernel.mode_names[j] for j in kernel.jac_modes] == ["radial_sliding", "radial_held_valid",
+                                                                 "tangential_sliding", "tangential_held_valid"]
+    assert sum(len(flat.fix_rows(lay)) for lay in flat.c_arrays) == 2     # in the compiled step, once each
+    slider = flat.var_index("hysteresis", "radial_slider", 0)
+    # the same motion: the runs differ by the Newton tolerance (1e-10 of the 1 mm nominal), not more
+    assert np.max(np.abs(res.x[:, slider] - runs[False][1].x[:, slider])) < 1e-11
+    assert stats["row_fixes"] > 0 and runs[False][2]["row_fixes"] == 0
+    assert stats["newton_iterations"] < runs[False][2]["newton_iterations"]
+    force = res.y[:, flat.output_index("hysteresis", "radial_force")[0]]
+    w = res.x[:, flat.var_index("belt", "w", 0)]
+    last = t > t[-1] - 4 / freq
+    work = np.sum(0.5 * (force[last][1:] + force[last][:-1]) * np.diff(w[last])) / 4
+    F, K = limit * ARC, k * ARC
+    # (the modes switch at step ends, so the loop's corners are resolved to a step, a fiftieth of a half
+    # cycle: 3.5 % low here, 1 % at 2000 steps a cycle in test_friction_element_energy_per_cycle)
+    assert work == pytest.approx(4 * F * (amplitude - F / K), rel=0.05)
+
+
 def _edited(tmp_path, key, value):
     text = (ROOT / "models" / "validation" / "ring_foundation.tir").read_text()
     lines = [f"{key} = {value}" if line.split("=")[0].strip() == key else line for line in text.splitlines()]

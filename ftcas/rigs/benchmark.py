@@ -16,9 +16,12 @@ from ..tire.model import Tire
 from .loading import load_deflection, press
 from .rolling import RollingCase, trajectory
 
+# reuse_steps (NewtonOptions): how many steps LU factors serve after the one they were made in, the fastest for
+# each set (twelfth session, from one pressed state: rt 2 / 3 / 4 -> 191 / 201 / 210 us, standard 3 / 4 / 5 ->
+# 526 / 501 / 516 us; the library's default is 3)
 CONFIGS = {
-    "standard": {"segments": 80, "shapes": 7, "blocks": 40, "strips": 8, "h": 2e-4},
-    "rt": {"segments": 60, "shapes": 3, "blocks": 15, "strips": 5, "h": 2.5e-4},
+    "standard": {"segments": 80, "shapes": 7, "blocks": 40, "strips": 8, "h": 2e-4, "reuse_steps": 4},
+    "rt": {"segments": 60, "shapes": 3, "blocks": 15, "strips": 5, "h": 2.5e-4, "reuse_steps": 2},
 }
 # The tire is pressed onto the road with the library's Newton tolerance (1e-10 of each unknown's nominal, 1 mm
 # for the belt's dofs) and rolls with STEP_TOL, as a host settles tight and steps looser. From the same
@@ -56,6 +59,7 @@ class BenchResult:
     repeats: int = 1
     activity_checks_per_step: float = 0.0   # contact elements' activity and group bounds evaluated (screening)
     screening_redos: int = 0                # steps redone without screening (a screened element came into action)
+    reuse_steps: int = NewtonOptions().reuse_steps   # steps LU factors serve after their own (NewtonOptions)
 
 
 @dataclass
@@ -87,13 +91,13 @@ class Rolling:
 
 
 def prepare(path: str | Path, name: str, segments: int, shapes: int, blocks: int, strips: int, h: float,
-            duration: float = 1.0) -> Rolling:
+            duration: float = 1.0, reuse_steps: int = NewtonOptions().reuse_steps) -> Rolling:
     """The set's tire pressed to LOAD (tight tolerance) and the rim's path at SPEED over the cleat."""
     base = Tire.from_file(path, segments=segments, shapes=shapes, blocks=blocks, strips=strips)
     cleat_x = 0.5 * SPEED * duration                       # met half way
     tire = Tire(base.params, name=f"bench_{name}_{segments}_{shapes}_{blocks}",
                 road=Cleat(x0=cleat_x, height_m=0.01, width=0.02),
-                newton=NewtonOptions(tol=PRESS_TOL, rtol=PRESS_TOL))
+                newton=NewtonOptions(tol=PRESS_TOL, rtol=PRESS_TOL, reuse_steps=reuse_steps))
     point = load_deflection(tire, [LOAD])[0]
     height = tire.unloaded_radius - point.deflection_m
     inst = press(tire, point.deflection_m, increments=10)
@@ -104,10 +108,11 @@ def prepare(path: str | Path, name: str, segments: int, shapes: int, blocks: int
 
 
 def run_config(path: str | Path, name: str, segments: int, shapes: int, blocks: int, strips: int, h: float,
-               duration: float = 1.0, newton_tol: float = STEP_TOL, repeats: int = 1) -> BenchResult:
+               duration: float = 1.0, newton_tol: float = STEP_TOL, repeats: int = 1,
+               reuse_steps: int = NewtonOptions().reuse_steps) -> BenchResult:
     """The set rolled ``repeats`` times from its pressed state (the same steps each time): the fastest run's
     wall time, which a busy or shared machine stretches least."""
-    case = prepare(path, name, segments, shapes, blocks, strips, h, duration)
+    case = prepare(path, name, segments, shapes, blocks, strips, h, duration, reuse_steps)
     res, wall, d = case.roll(newton_tol)
     for _ in range(repeats - 1):
         wall = min(wall, case.roll(newton_tol)[1])
@@ -116,7 +121,7 @@ def run_config(path: str | Path, name: str, segments: int, shapes: int, blocks: 
     return BenchResult(name, segments, shapes, blocks, h, newton_tol, n, case.tire.flat.nx, wall, wall / (n * h),
                        1e6 * wall / n, d["newton_iterations"] / max(d["steps"], 1),
                        d["factorizations"] / max(d["steps"], 1), d["halvings"], float(fz.max() - fz[0]), repeats,
-                       d["activity_checks"] / max(d["steps"], 1), d["screening_redos"])
+                       d["activity_checks"] / max(d["steps"], 1), d["screening_redos"], reuse_steps)
 
 
 def tolerance_study(path: str | Path, name: str = "rt", tolerances=TOLERANCES, duration: float = 1.0,
@@ -165,13 +170,13 @@ def benchmark(path: str | Path, duration: float = 1.0, scaling_duration: float =
     rt = CONFIGS["rt"]
     for segments in (60, 120, 240):
         scaling.append(run_config(path, "segments", segments, rt["shapes"], rt["blocks"], rt["strips"], rt["h"],
-                                  scaling_duration, newton_tol, repeats=3))
+                                  scaling_duration, newton_tol, repeats=3, reuse_steps=rt["reuse_steps"]))
         if progress:
             progress(f"{segments} segments")
     for blocks in (15, 40, 80):
         strips = 5 if blocks % 5 == 0 else 4
         scaling.append(run_config(path, "blocks", rt["segments"], rt["shapes"], blocks, strips, rt["h"],
-                                  scaling_duration, newton_tol, repeats=3))
+                                  scaling_duration, newton_tol, repeats=3, reuse_steps=rt["reuse_steps"]))
         if progress:
             progress(f"{blocks} blocks")
     seg = [r for r in scaling if r.name == "segments"]
