@@ -70,8 +70,14 @@ def test_maxwell_arm_follows_the_standard_linear_solid():
 
 
 def _drive(system_elements, amplitude, freq, cycles=3, steps_per_cycle=2000):
-    s = single_node(*system_elements, ("drive", RadialDrive(), {}))
-    flat = s.flatten()
+    flat, res, t, _ = _drive_run(system_elements, amplitude, freq, cycles, steps_per_cycle)
+    return flat, res, t
+
+
+def _drive_run(system_elements, amplitude, freq, cycles, steps_per_cycle, drive=None, **flatten_options):
+    """_drive's run, with the drive's parameters and flatten's options, and the instance after it."""
+    s = single_node(*system_elements, ("drive", RadialDrive(), drive or {}))
+    flat = s.flatten(**flatten_options)
     inst = compile_model(flat).instance()
     inst.initialize()
     h = 1 / (freq * steps_per_cycle)
@@ -80,7 +86,7 @@ def _drive(system_elements, amplitude, freq, cycles=3, steps_per_cycle=2000):
     u = np.tile(inst.inputs, (n, 1))
     u[:, flat.input_names.index("drive_w")] = amplitude * np.sin(2 * math.pi * freq * t)
     res = inst.simulate(n, h, u=u)
-    return flat, res, t
+    return flat, res, t, inst
 
 
 def test_maxwell_arm_in_the_time_domain():
@@ -131,41 +137,32 @@ def test_friction_element_below_its_limit_is_the_spring_alone():
     assert np.max(np.abs(force)) == pytest.approx(k * ARC * amplitude, rel=1e-4)
 
 
-def test_switched_sliders_converge_on_kept_factors():
-    """A friction element whose slider switches between stick and slide every half cycle (deflection 3 F / k
-    at 50 Hz, 100 steps a cycle): its slider's state row depends on the modes (Kernel.mode_rows), and while
-    a step iterates on LU factors made before a switch, that row takes its correction from its present
-    mode (NewtonOptions.fix_switched_rows): the same motion as without (within the tolerance), in fewer
-    iterations, and the energy per cycle of the closed form 4 F (A - F / k)."""
+def test_reuse_steps_bounds_the_age_of_kept_factors():
+    """NewtonOptions.reuse_steps: LU factors serve at most that many steps after the one they were made in
+    (0: every step factors afresh), on a friction element whose slider switches between stick and slide every
+    half cycle (deflection 3 F / k at 50 Hz, 100 steps a cycle): the same motion within the Newton tolerance
+    whatever the age, and the energy per cycle of the closed form 4 F (A - F / k)."""
     from ftcas.discretize.scheme import NewtonOptions
 
     k, limit, freq, per_cycle, cycles = 5.0e5, 30.0, 50.0, 100, 10
     amplitude = 3 * limit / k
     runs = {}
-    for fix in (True, False):
-        s = single_node(("hysteresis", SidewallFriction(), {"radial_stiffness": k, "radial_force": limit,
-                                                            "relaxation_time": 1e-5}),
-                        ("drive", RadialDrive(), {"k": 1e7}))
-        flat = s.flatten(newton=NewtonOptions(fix_switched_rows=fix))
-        inst = compile_model(flat).instance()
-        inst.initialize()
-        h = 1 / (freq * per_cycle)
-        n = cycles * per_cycle
-        t = h * np.arange(1, n + 1)
-        u = np.tile(inst.inputs, (n, 1))
-        u[:, flat.input_names.index("drive_w")] = amplitude * np.sin(2 * math.pi * freq * t)
-        runs[fix] = (flat, inst.simulate(n, h, u=u), inst.stats(), t)
-    flat, res, stats, t = runs[True]
-    kernel = flat.layout("hysteresis").kernel
-    assert [kernel.local[i].label for i in kernel.mode_rows] == ["radial_slider", "tangential_slider"]
-    assert [kernel.mode_names[j] for j in kernel.jac_modes] == ["radial_sliding", "radial_held_valid",
-                                                                 "tangential_sliding", "tangential_held_valid"]
-    assert sum(len(flat.fix_rows(lay)) for lay in flat.c_arrays) == 2     # in the compiled step, once each
+    for reuse in (0, 2, 10 ** 6):
+        flat, res, t, inst = _drive_run([("hysteresis", SidewallFriction(), {"radial_stiffness": k, "radial_force": limit,
+                                                                             "relaxation_time": 1e-5})],
+                                        amplitude, freq, cycles, per_cycle, drive={"k": 1e7},
+                                        newton=NewtonOptions(reuse_steps=reuse))
+        runs[reuse] = (res, inst.stats())
+    steps = cycles * per_cycle
+    assert runs[0][1]["factorizations"] >= steps
+    assert steps / 3 <= runs[2][1]["factorizations"] < steps
+    assert runs[10 ** 6][1]["factorizations"] < runs[2][1]["factorizations"]
     slider = flat.var_index("hysteresis", "radial_slider", 0)
-    # the same motion: the runs differ by the Newton tolerance (1e-10 of the 1 mm nominal), not more
-    assert np.max(np.abs(res.x[:, slider] - runs[False][1].x[:, slider])) < 1e-11
-    assert stats["row_fixes"] > 0 and runs[False][2]["row_fixes"] == 0
-    assert stats["newton_iterations"] < runs[False][2]["newton_iterations"]
+    for reuse in (0, 2):     # the runs differ by the Newton tolerance (1e-10 of the 1 mm nominal), not more
+        assert np.max(np.abs(runs[reuse][0].x[:, slider] - runs[10 ** 6][0].x[:, slider])) < 1e-11
+    with pytest.raises(ModelError, match="reuse_steps"):
+        NewtonOptions(reuse_steps=-1)
+    res = runs[2][0]
     force = res.y[:, flat.output_index("hysteresis", "radial_force")[0]]
     w = res.x[:, flat.var_index("belt", "w", 0)]
     last = t > t[-1] - 4 / freq

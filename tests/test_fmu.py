@@ -77,10 +77,8 @@ def test_standing_loaded_tire_matches_python(tire, fmus, standing_reference, ver
     fz = res["force_z"]
     assert abs(fz[0] - static) <= 0.01 * static          # settled at the start pose: the press result
     assert np.all(fz > 0) and np.all(res["contact_blocks"] > 0)
-    # the run after settling is the Python one, step by step (same C, same inputs, same substeps), to the
-    # Newton tolerance: each communication point sets the inputs (ftcas_set_state), so the FMU's steps start
-    # there on fresh LU factors where the Python run keeps its own, and the iterations stop elsewhere
-    np.testing.assert_allclose(fz[1:], dynamic, rtol=1e-8)
+    # the run after settling is the Python one, step by step (same C, same inputs, same substeps)
+    np.testing.assert_allclose(fz[1:], dynamic, rtol=1e-9)
     # the model relaxes a little after the quasi-static loading path (tread tips): stays near static
     assert abs(np.mean(fz) - static) <= 0.03 * static
 

@@ -438,6 +438,13 @@ def test_non_finite_entry(clib, bad_value):
             assert lu.factor(a) == (FTCAS_LU_SINGULAR, rows[q]), (order, q)
 
 
+def _dominant_on(rng, n, indptr, indices):
+    """A diagonally dominant matrix on the pattern: dense, its LU pattern ("auto") and its CSR values."""
+    A = dense_from(n, indptr, indices, rng.uniform(-1.0, 1.0, len(indices)))
+    A[np.arange(n), np.arange(n)] += np.abs(A).sum(axis=1) + 0.1
+    return A, analyse(n, indptr, indices, "auto"), values_from(A, indptr, indices)
+
+
 def test_planned_factors_equal_plain_ones(lu_library):
     """The plan regroups the same updates into dense runs: the factors agree to rounding, on the ring
     pattern of a tire (long runs) and a scattered random one (runs of one)."""
@@ -446,11 +453,8 @@ def test_planned_factors_equal_plain_ones(lu_library):
     A, mask = random_dominant(rng, 60, 0.08)
     cases.append((60, *csr_of(mask, rng, shuffle=True)))
     for n, indptr, indices in cases:
-        A = dense_from(n, indptr, indices, rng.uniform(-1.0, 1.0, len(indices)))
-        A[np.arange(n), np.arange(n)] += np.abs(A).sum(axis=1) + 0.1
-        pat = analyse(n, indptr, indices, "auto")
+        A, pat, a = _dominant_on(rng, n, indptr, indices)
         plain, planned = LU((lu_library, "plain"), pat), LU((lu_library, "planned"), pat)
-        a = values_from(A, indptr, indices)
         assert plain.factor(a)[0] == planned.factor(a)[0] == FTCAS_LU_OK
         # (the planned lu continues with the solve's chunked copy of the factors)
         np.testing.assert_allclose(planned.lu[:pat.nnz_lu], plain.lu, rtol=1e-12, atol=1e-14 * np.abs(plain.lu).max())
@@ -466,11 +470,8 @@ def test_two_lane_solve_gives_the_scalar_loops_bits(lu_library):
     rng = np.random.default_rng(11)
     A, mask = random_dominant(rng, 60, 0.08)
     for n, indptr, indices in (ring_pattern(80, 11), (60, *csr_of(mask, rng, shuffle=True))):
-        A = dense_from(n, indptr, indices, rng.uniform(-1.0, 1.0, len(indices)))
-        A[np.arange(n), np.arange(n)] += np.abs(A).sum(axis=1) + 0.1
-        pat = analyse(n, indptr, indices, "auto")
+        A, pat, a = _dominant_on(rng, n, indptr, indices)
         vector, scalar = LU((lu_library, "planned"), pat), LU((scalar_library, "planned"), pat)
-        a = values_from(A, indptr, indices)
         assert vector.factor(a)[0] == scalar.factor(a)[0] == FTCAS_LU_OK
         for _ in range(3):
             b = rng.normal(size=n)

@@ -358,9 +358,7 @@ def test_rolling_step_tolerance_converges_from_one_pressed_state():
     assert np.ptp(ref[:, 2]) > 200.0                      # the cleat was met: F_z swings by hundreds of N
     diff = {tol: np.abs(w - ref).max() for tol, (w, _, _) in runs.items()}
     assert 0.0 < diff[1e-6] < 0.5, diff                  # a different solve, the same forces
-    # (the contraction test stops from the second correction, where the error left is estimated from its
-    # ratio to the first: at 1e-8 a few mN, some 1/100 of the difference at 1e-6)
-    assert diff[1e-8] < 5e-3 and diff[1e-8] < 0.05 * diff[1e-6], diff
+    assert diff[1e-8] < 1e-3 and diff[1e-8] <= diff[1e-6], diff
     assert runs[1e-6][1] < 0.75 * iterations
     # blocks touch down without a force jump, so no step of the three rolls was halved (with a plain
     # c pen + d pen' normal force 6 to 8 in each, Newton stalling at blocks entering the patch)

@@ -35,7 +35,7 @@ def register(subparsers) -> None:
     p.add_argument("--duration", type=float, default=1.0, metavar="S",
                    help="simulated seconds of the tire benchmark (default 1)")
     p.add_argument("--newton-tol", type=float, default=None, metavar="TOL",
-                   help="Newton tolerance of both sets' rolling, in each unknown's nominal (default 1e-6; the "
+                   help="Newton tolerance of both sets' rolling, in each unknown's nominal (default 1e-5; the "
                         "press before it uses the library's 1e-10; see 'ftcas bench tolerance' for what it buys)")
     p.set_defaults(run=run_tire)
 
@@ -48,7 +48,7 @@ def register(subparsers) -> None:
     tl.add_argument("--set", dest="numerics", choices=("rt", "standard"), default="rt",
                     help="numerics set (default rt)")
     tl.add_argument("--tolerances", type=_tolerance_list, default=None, metavar="TOL,TOL,...",
-                    help="Newton tolerances, each in (0, 1) (default 1e-12,1e-10,1e-8,1e-7,1e-6,1e-5)")
+                    help="Newton tolerances, each in (0, 1) (default 1e-12,1e-10,1e-8,1e-7,1e-6,1e-5,1e-4)")
     tl.add_argument("--duration", type=float, default=1.0, metavar="S", help="simulated seconds (default 1)")
     add_json_flag(tl)
     tl.set_defaults(run=run_tolerance)

@@ -95,7 +95,7 @@ def scheme_from_name(spec: str) -> Scheme:
 @dataclass(frozen=True)
 class NewtonOptions:
     """Convergence test: with e = max_i |dx_i| / (tol * nominal_i + rtol * |x_i|) of a correction dx,
-    e <= 1, or, from the second correction on, the error left after it as the iteration's contraction
+    e <= 1, or, from the third correction on, the error left after it as the iteration's contraction
     theta = e / e_before says: theta <= 1/4 and e theta / (1 - theta) <= 1 (Hairer and Wanner's test).
 
     ``reuse_factors``: a step starts from the LU factors of the step before (same step size) and
@@ -104,20 +104,14 @@ class NewtonOptions:
     iteration matrix changes slowly (a rolling tire: some 0.3 factorisations a step instead of 1.05).
     ``reuse_steps``: factors serve at most this many steps after the one they were made in, after which
     a step starts on fresh ones: older factors cost more iterations than a factorisation saves (the
-    real-time benchmark: best at 2 on its rt set, 4 on its standard one; ``ftcas bench``).
-    ``fix_switched_rows``: while a step iterates on kept factors, the first-order states whose Jacobian row
-    depends on their element's modes (a friction slider: stick or slide) and whose modes have switched since
-    the factorisation take their corrections from their own present rows (Kernel.mode_rows): the kept
-    factors' rows of them are of the other mode (the real-time benchmark's rt set: 2.77 -> 2.46 Newton
-    iterations and 0.39 -> 0.33 factorisations a step; standard 2.80 -> 2.40)."""
+    real-time benchmark: best at 4 on its rt set, 5 on its standard one; ``ftcas bench``)."""
     tol: float = 1e-10
     rtol: float = 1e-10
     max_iter: int = 12
     max_halvings: int = 6
     pivot_tol: float = 1e-13
     reuse_factors: bool = True
-    reuse_steps: int = 3
-    fix_switched_rows: bool = True
+    reuse_steps: int = 4
 
     def __post_init__(self):
         if isinstance(self.reuse_steps, bool) or not isinstance(self.reuse_steps, int) or self.reuse_steps < 0:

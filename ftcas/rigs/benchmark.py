@@ -16,12 +16,13 @@ from ..tire.model import Tire
 from .loading import load_deflection, press
 from .rolling import RollingCase, trajectory
 
-# reuse_steps (NewtonOptions): how many steps LU factors serve after the one they were made in, the fastest for
-# each set (twelfth session, from one pressed state: rt 2 / 3 / 4 -> 191 / 201 / 210 us, standard 3 / 4 / 5 ->
-# 526 / 501 / 516 us; the library's default is 3)
+# reuse_steps (NewtonOptions): how many steps LU factors serve after the one they were made in, the cheapest for
+# each set (twelfth session, from one pressed state at 1e-5: rt 3 / 4 / 6 -> 2.95 / 2.97 / 3.13 Newton iterations
+# and 0.33 / 0.31 / 0.33 factorisations a step, standard 4 / 5 / 7 -> 2.81 / 2.85 / 3.13 and 0.20 / 0.17 / 0.18;
+# the library's default is 4)
 CONFIGS = {
-    "standard": {"segments": 80, "shapes": 7, "blocks": 40, "strips": 8, "h": 2e-4, "reuse_steps": 4},
-    "rt": {"segments": 60, "shapes": 3, "blocks": 15, "strips": 5, "h": 2.5e-4, "reuse_steps": 2},
+    "standard": {"segments": 80, "shapes": 7, "blocks": 40, "strips": 8, "h": 2e-4, "reuse_steps": 5},
+    "rt": {"segments": 60, "shapes": 3, "blocks": 15, "strips": 5, "h": 2.5e-4, "reuse_steps": 4},
 }
 # The tire is pressed onto the road with the library's Newton tolerance (1e-10 of each unknown's nominal, 1 mm
 # for the belt's dofs) and rolls with STEP_TOL, as a host settles tight and steps looser. From the same
@@ -32,9 +33,9 @@ CONFIGS = {
 # what the step size itself moves them (36 N at the cleat against h / 4). (The press itself must stay tight:
 # the side walls' friction sliders stick wherever its iterations leave them, and a looser press shifts F_z
 # by 5-20 N for the whole run, which is what once looked like the rolling tolerance's error.)
-STEP_TOL = 1e-6
+STEP_TOL = 1e-5
 PRESS_TOL = NewtonOptions().tol
-TOLERANCES = (1e-12, 1e-10, 1e-8, 1e-7, 1e-6, 1e-5)
+TOLERANCES = (1e-12, 1e-10, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4)
 SPEED, LOAD = 60 / 3.6, 4000.0
 HUB_WRENCH = tuple(f"hub_{kind}_{axis}" for kind in ("force", "moment") for axis in "xyz")
 
