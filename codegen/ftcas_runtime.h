@@ -71,6 +71,13 @@ typedef struct {
   int role;                /* 0: an array; 1: its residual and Jacobian come from a fused array; 2: a fused array
                             * (one kernel for its members' residuals and Jacobians: no outputs, updates or mass of
                             * its own; its modes are those of its one member with modes) */
+  /* first-order state rows whose step Jacobian depends on the element's modes and that no other element
+   * assembles (a friction element's slider: stick or slide), and those modes: while the step iterates on LU
+   * factors of other modes, it corrects these rows' Newton corrections with their own Jacobian rows */
+  int nfix_rows;
+  const int* fix_rows;     /* nfix_rows local row indices */
+  int nfix_modes;
+  const int* fix_modes;    /* nfix_modes indices into the element's modes */
 } ftcas_array;
 
 /* ground memory (soft soil, ftcas/road/soil.py): the largest sinkage z_max (m) the soil of each cell of
@@ -119,6 +126,7 @@ typedef struct {
   int newton_max_iter, max_halvings;
   int newton_reuse;               /* 1: a step starts from the factors of the step before (same h) */
   int newton_reuse_steps;         /* ... for at most this many steps after the one they were made in */
+  int newton_fix_rows;            /* 1: on kept factors, the arrays' fix_rows take their corrections from their own rows */
   const double* nominal;          /* nx: scale of each unknown in the convergence test */
   const char* const* var_names;   /* nx, or NULL */
   const char* const* input_names; /* nu, or NULL */
@@ -137,6 +145,7 @@ typedef struct {
   long long factorizations;  /* LU factorisations of the step Jacobian (each with a full Jacobian assembly) */
   long long activity_checks; /* evaluations of an element's activity or of a group's bound (screening) */
   long long screening_redos; /* steps redone without screening: a screened element came into action */
+  long long row_fixes;       /* Newton corrections of fix rows redone with their own Jacobian rows */
 } ftcas_stats;
 
 /* create / destroy: the only functions that allocate */

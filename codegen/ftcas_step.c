@@ -53,6 +53,17 @@ struct ftcas_instance {
   double** res;
   int* iw;
   double* w;
+  /* fix rows (ftcas_array.fix_rows): the modes they depend on when the LU factors were made (per array from
+   * fix_off, -1: none), and this step's rows of elements whose modes differ since: their global rows, and
+   * their step Jacobian rows over the Jacobian's CSR positions of each row (from fix_start) */
+  int* fix_off;
+  double* fix_modes_at;
+  int fix_valid;                      /* fix_modes_at is of the factors in hand */
+  int fix_built;                      /* this step's rows to fix are known (or the factors are of its modes) */
+  int nfix;
+  int* fix_row;
+  int* fix_start;
+  double* fix_val;
   double* soil;                       /* ground memory: soil->nx * soil->ny cells of z_max, or NULL */
   double* soil_cells_buf;             /* the cells of the largest footprint (the median's work) */
   ftcas_stats stats;
@@ -91,6 +102,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
   free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->group_head); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
+  free(s->fix_off); free(s->fix_modes_at); free(s->fix_row); free(s->fix_start); free(s->fix_val);
   free(s);
 }
 
@@ -427,6 +439,95 @@ static void add_inertia(ftcas_instance* s, const double* rate, double c_mass, do
   }
 }
 
+/* the factors in hand are of the fix rows' present modes: keep those modes; nothing to fix this step */
+static void fix_rows_snapshot(ftcas_instance* s) {
+  const ftcas_model* m = s->m;
+  for (int ia = 0; ia < m->narrays; ++ia) {
+    const ftcas_array* a = &m->arrays[ia];
+    if (s->fix_off[ia] < 0) continue;
+    double* at = s->fix_modes_at + s->fix_off[ia];
+    for (int e = 0; e < a->count; ++e)
+      for (int j = 0; j < a->nfix_modes; ++j)
+        at[(size_t)e * a->nfix_modes + j] = s->modes[a->mode_off + (size_t)e * a->nmode + a->fix_modes[j]];
+  }
+  s->fix_valid = 1;
+  s->fix_built = 1;
+  s->nfix = 0;
+}
+
+/* The LU factors a step keeps are of the modes of the step they were made in. A friction element's slider
+ * that has switched between stick and slide since has another Jacobian row (sliding, its rate follows the
+ * belt's deflection; sticking, it does not), and the kept factors' correction of it is off by that coupling
+ * times the belt's correction: the slider converges slowest of all unknowns (rt: the largest correction
+ * in 95 % of first and second iterations). Such rows (ftcas_array.fix_rows: first-order states of one
+ * element whose Jacobian row depends on its modes) get their correction anew from their own row, given
+ * the others' corrections (one Gauss-Seidel pass over them after each solve; the rest of the system barely
+ * feels one slider). Here: the rows of elements whose modes differ from the factors', with their step
+ * Jacobian rows at this iteration's point (x, v, acc, u: the alpha point) and the capacity c_cap M. */
+static int fix_rows_build(ftcas_instance* s, const double* x, const double* v, const double* acc, const double* u,
+                          double t, const double* c, double c_cap) {
+  const ftcas_model* m = s->m;
+  s->fix_built = 1;
+  s->nfix = 0;
+  if (!s->fix_valid) return FTCAS_OK;
+  int nval = 0;
+  for (int ia = 0; ia < m->narrays; ++ia) {
+    const ftcas_array* a = &m->arrays[ia];
+    if (s->fix_off[ia] < 0) continue;
+    const double* at = s->fix_modes_at + s->fix_off[ia];
+    const int n = a->nq + a->nz + a->nw;
+    int inputs = 0;
+    for (int e = 0; e < a->count; ++e) {
+      const double* md = s->modes + a->mode_off + (size_t)e * a->nmode;
+      int same = 1;
+      for (int j = 0; j < a->nfix_modes && same; ++j) same = md[a->fix_modes[j]] == at[(size_t)e * a->nfix_modes + j];
+      if (same) continue;
+      if (!inputs) {
+        gather_inputs(s, a, u);
+        inputs = 1;
+      }
+      gather(s, a, e, x, v, acc);
+      if (call(s, a, e, K_EVAL, s->modes, t, c, s->rloc, s->jloc))
+        return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", m->kernels[a->kernel].name, a->name, e);
+      const int* xm = a->xmap + (size_t)e * n;
+      const int* jp = a->jac_pos + (size_t)e * a->nnz_jac;
+      for (int j = 0; j < a->nfix_rows; ++j) {
+        const int g = xm[a->fix_rows[j]], lo = m->jac_rowptr[g], len = m->jac_rowptr[g + 1] - lo;
+        double* val = s->fix_val + nval;
+        for (int p = 0; p < len; ++p) val[p] = 0.0;
+        for (int k = 0; k < a->nnz_jac; ++k)
+          if (jp[k] >= lo && jp[k] < lo + len) val[jp[k] - lo] += s->jloc[k];
+        for (int k = m->mass_rowptr[g]; k < m->mass_rowptr[g + 1]; ++k) val[m->mass_to_jac[k] - lo] += c_cap * s->mass[k];
+        s->fix_row[s->nfix] = g;
+        s->fix_start[s->nfix] = nval;
+        s->nfix++;
+        nval += len;
+      }
+    }
+  }
+  return FTCAS_OK;
+}
+
+/* dx[g] = -(r[g] + sum over its row's other columns J[g][j] dx[j]) / J[g][g] for each row to fix */
+static void fix_rows_apply(ftcas_instance* s) {
+  const ftcas_model* m = s->m;
+  for (int f = 0; f < s->nfix; ++f) {
+    const int g = s->fix_row[f], lo = m->jac_rowptr[g], len = m->jac_rowptr[g + 1] - lo;
+    const double* val = s->fix_val + s->fix_start[f];
+    double sum = s->r[g], diag = 0.0;
+    for (int p = 0; p < len; ++p) {
+      const int j = m->jac_colind[lo + p];
+      if (j == g) diag = val[p];
+      else sum += val[p] * s->dx[j];
+    }
+    const double dxg = -sum / diag;
+    if (isfinite(dxg)) {
+      s->dx[g] = dxg;
+      s->stats.row_fixes++;
+    }
+  }
+}
+
 static int factor(ftcas_instance* s, double t) {
   const ftcas_model* m = s->m;
   int bad = -1;
@@ -439,6 +540,7 @@ static int factor(ftcas_instance* s, double t) {
                 "or an algebraic variable its equation does not determine)",
                 t, var_name(m, bad, buf, sizeof buf));
   }
+  fix_rows_snapshot(s);
   s->lu_age = 0;
   return FTCAS_OK;
 }
@@ -592,6 +694,29 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
   s->res = (double**)calloc(sr, sizeof(double*));
   s->iw = (int*)calloc(si ? si : 1, sizeof(int));
   s->w = dalloc(sw, &ok);
+  /* fix rows: room for every element's rows at once */
+  s->fix_off = (int*)calloc(m->narrays ? m->narrays : 1, sizeof(int));
+  {
+    size_t nmodes = 0, nrows = 0, nvals = 0;
+    for (int ia = 0; ia < m->narrays && s->fix_off; ++ia) {
+      const ftcas_array* a = &m->arrays[ia];
+      s->fix_off[ia] = a->nfix_rows > 0 ? (int)nmodes : -1;
+      if (a->nfix_rows <= 0) continue;
+      nmodes += (size_t)a->count * a->nfix_modes;
+      const int n = a->nq + a->nz + a->nw;
+      for (int e = 0; e < a->count; ++e)
+        for (int j = 0; j < a->nfix_rows; ++j) {
+          const int g = a->xmap[(size_t)e * n + a->fix_rows[j]];
+          nrows++;
+          nvals += (size_t)(m->jac_rowptr[g + 1] - m->jac_rowptr[g]);
+        }
+    }
+    s->fix_modes_at = dalloc(nmodes, &ok);
+    s->fix_val = dalloc(nvals, &ok);
+    s->fix_row = (int*)calloc(nrows ? nrows : 1, sizeof(int));
+    s->fix_start = (int*)calloc(nrows ? nrows : 1, sizeof(int));
+    if (!s->fix_off || !s->fix_row || !s->fix_start) ok = 0;
+  }
   if (m->soil) {
     const ftcas_soil_model* g = m->soil;
     size_t most = 1;                  /* cells a footprint can cover */
@@ -1030,13 +1155,15 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
    * do not (contact switching, strong non-linearity). The iterations that keep the factors evaluate
    * residuals only. Old factors serve because each element's equations keep their form across its mode
    * switches (the side walls' friction sliders relax towards a held position while they stick, with the
-   * same diagonal as sliding); a step they fail is retried on fresh ones. Factors serve at most
-   * newton_reuse_steps steps after the one they were made in: the contact patch moves on under them and the
-   * side walls' sliders switch, so the steps on old factors need more iterations the older they are, and
-   * more refactorisations mid-step, than a fresh start at a fixed age costs (the benchmark's rt set at 1e-5:
-   * 2.97 iterations and 0.31 factorisations a step at 4 steps, 3.20 and 0.33 without a limit). */
+   * same diagonal as sliding), and the rows of those that switched since get their corrections from rows
+   * of their present modes (fix_rows_build); a step they fail is retried on fresh ones. Factors serve at
+   * most newton_reuse_steps steps after the one they were made in: the contact patch moves on under them,
+   * so the steps on old factors need more iterations the older they are, and more refactorisations
+   * mid-step, than a fresh start at a fixed age costs (the benchmark's rt set at 1e-5: 3.04 iterations and
+   * 0.23 factorisations a step at 4 steps, 3.41 and 0.31 without a limit). */
   const int stale = m->newton_reuse && s->lu_h == h && s->lu_age <= m->newton_reuse_steps;
   int fresh = !stale;
+  s->fix_built = 0;                   /* the rows to fix: at the first iteration on the kept factors */
   double prev_err = INFINITY;
   int stalled = 0;
   for (int it = 1; it <= m->newton_max_iter; ++it) {
@@ -1046,7 +1173,12 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     add_inertia(s, s->acc_m, c_mass, c_cap, s->r, jac);
     if (fresh && (st = factor(s, t_a))) { exhausted = 0; break; }
     if (fresh) s->lu_h = h;
+    if (m->newton_fix_rows && !fresh && !s->fix_built && (st = fix_rows_build(s, s->xa, s->va, s->acc_m, ua, t_a, c, c_cap))) {
+      exhausted = 0;
+      break;
+    }
     solve(s);
+    if (m->newton_fix_rows && !fresh) fix_rows_apply(s);
     s->stats.newton_iterations++;
     const double err = apply_correction(s);
     /* no progress with a Jacobian of this very point, twice in a row: a non-smooth element flips

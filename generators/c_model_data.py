@@ -77,11 +77,15 @@ def model_data_source(flat: FlatModel) -> str:
         params = k.c_params(lay.params)          # with the parameter-only values the C functions read
         out += [_ints(f"{p}_xmap", lay.xmap), _ints(f"{p}_umap", lay.umap), _doubles(f"{p}_params", params),
                 _ints(f"{p}_jac_pos", lay.jac_pos), _ints(f"{p}_mass_pos", lay.mass_pos)]
+        fix_rows = flat.fix_rows(lay)
+        fix_modes = k.jac_modes if len(fix_rows) else ()
+        out += [_ints(f"{p}_fix_rows", fix_rows), _ints(f"{p}_fix_modes", fix_modes)]
         arrays.append("  {\"%s\", %d, %d, %d, %d, %d, %d, %d, %d, %d, %d, %d, %s_xmap, %s_umap, %d, %d, %s_params, "
-                      "%s_jac_pos, %s_mass_pos, %d}" % (
+                      "%s_jac_pos, %s_mass_pos, %d, %d, %s_fix_rows, %d, %s_fix_modes}" % (
                           lay.name, lay.kernel_index, lay.count, k.nq, k.nz, k.nw, len(k.mode_names),
                           len(k.input_names), params.shape[1], len(k.output_names), lay.jac_pos.shape[1],
-                          lay.mass_pos.shape[1], p, p, lay.mode_off, lay.y_off, p, p, p, lay.role))
+                          lay.mass_pos.shape[1], p, p, lay.mode_off, lay.y_off, p, p, p, lay.role,
+                          len(fix_rows), p, len(fix_modes), p))
     lu = flat.lu
     out += [_ints("jac_rowptr", flat.jac_rowptr), _ints("jac_colind", flat.jac_colind),
             _ints("mass_rowptr", flat.mass_rowptr), _ints("mass_colind", flat.mass_colind),
@@ -104,7 +108,7 @@ static ftcas_model model = {{
   {int(flat.mass_rowptr[-1])}, mass_rowptr, mass_colind, mass_to_jac,
   {{{lu.n}, {lu.nnz_a}, {lu.nnz_lu}, lu_rowptr, lu_colind, lu_diag, lu_perm, lu_a2lu}},
   {s.alpha_m!r}, {s.alpha_f!r}, {s.beta!r}, {s.gamma!r},
-  {nt.tol!r}, {nt.rtol!r}, {nt.pivot_tol!r}, {nt.max_iter}, {nt.max_halvings}, {int(nt.reuse_factors)}, {int(nt.reuse_steps)},
+  {nt.tol!r}, {nt.rtol!r}, {nt.pivot_tol!r}, {nt.max_iter}, {nt.max_halvings}, {int(nt.reuse_factors)}, {int(nt.reuse_steps)}, {int(nt.fix_switched_rows)},
   nominal, var_names, input_names,
   {len(flat.global_output_names)}, gout_ptr, gout_idx,
   {"&soil" if flat.ground_memory is not None else "0"}

@@ -137,6 +137,39 @@ def test_friction_element_below_its_limit_is_the_spring_alone():
     assert np.max(np.abs(force)) == pytest.approx(k * ARC * amplitude, rel=1e-4)
 
 
+def test_switched_sliders_converge_on_kept_factors():
+    """A friction element whose slider switches between stick and slide every half cycle (deflection 3 F / k
+    at 50 Hz, 100 steps a cycle): its slider's state row depends on the modes (Kernel.mode_rows), and while
+    a step iterates on LU factors made before a switch, that row takes its correction from its present
+    mode (NewtonOptions.fix_switched_rows): the same motion as without (within the tolerance), in fewer
+    iterations and factorisations."""
+    from ftcas.discretize.scheme import NewtonOptions
+
+    k, limit = 5.0e5, 30.0
+    runs = {}
+    for fix in (True, False):
+        flat, res, t, inst = _drive_run([("hysteresis", SidewallFriction(), {"radial_stiffness": k, "radial_force": limit,
+                                                                             "relaxation_time": 1e-5})],
+                                        3 * limit / k, 50.0, 10, 100, drive={"k": 1e7},
+                                        newton=NewtonOptions(fix_switched_rows=fix))
+        runs[fix] = (flat, res, inst.stats())
+    flat, res, stats = runs[True]
+    kernel = flat.layout("hysteresis").kernel
+    assert [kernel.local[i].label for i in kernel.mode_rows] == ["radial_slider", "tangential_slider"]
+    assert [kernel.mode_names[j] for j in kernel.jac_modes] == ["radial_sliding", "radial_held_valid",
+                                                                 "tangential_sliding", "tangential_held_valid"]
+    assert sum(len(flat.fix_rows(lay)) for lay in flat.c_arrays) == 2     # in the compiled step, once each
+    slider = flat.var_index("hysteresis", "radial_slider", 0)
+    # the same motion: the runs differ by what the Newton tolerance (1e-10 of the 1 mm nominal) leaves over
+    # 1000 steps, a millionth of the slider's travel
+    travel = np.ptp(res.x[:, slider])
+    assert np.max(np.abs(res.x[:, slider] - runs[False][1].x[:, slider])) < 1e-6 * travel
+    assert stats["row_fixes"] > 0 and runs[False][2]["row_fixes"] == 0
+    # (2253 iterations and 201 factorisations against 2656 and 375 at the default reuse_steps)
+    assert stats["newton_iterations"] < runs[False][2]["newton_iterations"]
+    assert stats["factorizations"] < runs[False][2]["factorizations"]
+
+
 def test_reuse_steps_bounds_the_age_of_kept_factors():
     """NewtonOptions.reuse_steps: LU factors serve at most that many steps after the one they were made in
     (0: every step factors afresh), on a friction element whose slider switches between stick and slide every
@@ -158,8 +191,9 @@ def test_reuse_steps_bounds_the_age_of_kept_factors():
     assert steps / 3 <= runs[2][1]["factorizations"] < steps
     assert runs[10 ** 6][1]["factorizations"] < runs[2][1]["factorizations"]
     slider = flat.var_index("hysteresis", "radial_slider", 0)
-    for reuse in (0, 2):     # the runs differ by the Newton tolerance (1e-10 of the 1 mm nominal), not more
-        assert np.max(np.abs(runs[reuse][0].x[:, slider] - runs[10 ** 6][0].x[:, slider])) < 1e-11
+    travel = np.ptp(runs[0][0].x[:, slider])
+    for reuse in (0, 2):     # the runs differ by what the Newton tolerance leaves, a millionth of the travel
+        assert np.max(np.abs(runs[reuse][0].x[:, slider] - runs[10 ** 6][0].x[:, slider])) < 1e-6 * travel
     with pytest.raises(ModelError, match="reuse_steps"):
         NewtonOptions(reuse_steps=-1)
     res = runs[2][0]

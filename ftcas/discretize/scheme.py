@@ -104,7 +104,13 @@ class NewtonOptions:
     iteration matrix changes slowly (a rolling tire: some 0.3 factorisations a step instead of 1.05).
     ``reuse_steps``: factors serve at most this many steps after the one they were made in, after which
     a step starts on fresh ones: older factors cost more iterations than a factorisation saves (the
-    real-time benchmark: best at 4 on its rt set, 5 on its standard one; ``ftcas bench``)."""
+    real-time benchmark: best at 4 on its rt set, 5 on its standard one; ``ftcas bench``).
+    ``fix_switched_rows``: while a step iterates on kept factors, the first-order states whose Jacobian row
+    depends on their element's modes (a friction slider: stick or slide) and whose modes have switched since
+    the factorisation take their corrections from their own present rows (Kernel.mode_rows): the kept
+    factors' rows of them are of the other mode, and the sliders would converge slowest of all unknowns
+    (the benchmark's rt set at 1e-5: 3.04 instead of 2.97 Newton iterations a step but 0.23 instead of 0.31
+    factorisations, and the hub forces within 0.48 N of the 1e-12 roll instead of 4 N)."""
     tol: float = 1e-10
     rtol: float = 1e-10
     max_iter: int = 12
@@ -112,6 +118,7 @@ class NewtonOptions:
     pivot_tol: float = 1e-13
     reuse_factors: bool = True
     reuse_steps: int = 4
+    fix_switched_rows: bool = True
 
     def __post_init__(self):
         if isinstance(self.reuse_steps, bool) or not isinstance(self.reuse_steps, int) or self.reuse_steps < 0:

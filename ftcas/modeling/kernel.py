@@ -75,6 +75,11 @@ class Kernel:
     active_rates: bool = False        # the activity check reads velocities or accelerations
     active_mode: int = -1             # index of a mode that makes the element active where > 0.5, -1: none
     rates_read: int = 3               # what any of its functions reads: 1 velocities, 2 accelerations (bits)
+    # first-order state rows whose step Jacobian depends on the element's modes (a friction slider's row: stick
+    # or slide), and the modes it depends on: the step corrects these rows' Newton corrections while its kept
+    # LU factors are of other modes (codegen/ftcas_step.c, fix_mode_rows)
+    mode_rows: tuple[int, ...] = ()
+    jac_modes: tuple[int, ...] = ()
     c_funcs: dict | None = None       # name -> the function as compiled to C: arguments with p extended
     derive: ca.Function | None = None  # p -> the parameter-only values that extend it (None: none)
 
@@ -264,7 +269,24 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         active_mode=list(b.modes).index(b.activity_mode) if b.activity_mode is not None else -1,
         rates_read=_rates_read(nq, v, acc, [r, jac, mass, outputs, updates] + ([b.activity] if b.activity is not None
                                                                                  else [])),
+        **_mode_dependence(jac, m, nq, nz),
     )
+
+
+def _mode_dependence(jac, modes, nq: int, nz: int) -> dict:
+    """The state rows of the step Jacobian that depend on modes, and those modes (Kernel.mode_rows, jac_modes)."""
+    if not modes.numel() or not nz or not jac.nnz():
+        return {}
+    rows, used = [], set()
+    for i in range(nq, nq + nz):
+        row = jac[i, :]
+        if not row.nnz():
+            continue
+        reads = [j for j in range(modes.numel()) if ca.depends_on(row, modes[j])]
+        if reads:
+            rows.append(i)
+            used.update(reads)
+    return {"mode_rows": tuple(rows), "jac_modes": tuple(sorted(used))}
 
 
 def _hoisted(prefix: str, exprs: dict, args: list, function):
@@ -385,4 +407,4 @@ def fuse_kernels(prefix: str, name: str, members: list[FusedMember], nq: int, nz
         mode_names=list(moded[0].kernel.mode_names) if moded else [], output_names=[],
         eval=function("eval", *exprs["eval"]), residual=function("residual", *exprs["residual"]),
         mass=function("mass", *exprs["mass"]), output=function("output", *exprs["output"]),
-        update=function("update", *exprs["update"]), rates_read=rates)
+        update=function("update", *exprs["update"]), rates_read=rates, **_mode_dependence(jac, modes, nq, nz))

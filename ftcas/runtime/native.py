@@ -44,7 +44,8 @@ class ArrayStruct(C.Structure):
     _fields_ = [("name", C.c_char_p), ("kernel", C.c_int), ("count", C.c_int), ("nq", C.c_int), ("nz", C.c_int),
                 ("nw", C.c_int), ("nmode", C.c_int), ("nu", C.c_int), ("np", C.c_int), ("ny", C.c_int),
                 ("nnz_jac", C.c_int), ("nnz_mass", C.c_int), ("xmap", _i), ("umap", _i), ("mode_off", C.c_int),
-                ("y_off", C.c_int), ("params", _d), ("jac_pos", _i), ("mass_pos", _i), ("role", C.c_int)]
+                ("y_off", C.c_int), ("params", _d), ("jac_pos", _i), ("mass_pos", _i), ("role", C.c_int),
+                ("nfix_rows", C.c_int), ("fix_rows", _i), ("nfix_modes", C.c_int), ("fix_modes", _i)]
 
 
 class SoilArrayStruct(C.Structure):
@@ -67,7 +68,7 @@ class ModelStruct(C.Structure):
                 ("alpha_m", C.c_double), ("alpha_f", C.c_double), ("beta", C.c_double), ("gamma", C.c_double),
                 ("newton_tol", C.c_double), ("newton_rtol", C.c_double), ("pivot_tol", C.c_double),
                 ("newton_max_iter", C.c_int), ("max_halvings", C.c_int), ("newton_reuse", C.c_int),
-                ("newton_reuse_steps", C.c_int),
+                ("newton_reuse_steps", C.c_int), ("newton_fix_rows", C.c_int),
                 ("nominal", _d), ("var_names", C.POINTER(C.c_char_p)), ("input_names", C.POINTER(C.c_char_p)),
                 ("ngout", C.c_int), ("gout_ptr", _i), ("gout_idx", _i), ("soil", C.POINTER(SoilModelStruct))]
 
@@ -76,7 +77,7 @@ class StatsStruct(C.Structure):
     _fields_ = [("steps", C.c_longlong), ("newton_iterations", C.c_longlong), ("halvings", C.c_longlong),
                 ("mode_changes", C.c_longlong), ("failed_steps", C.c_longlong),
                 ("last_newton_iterations", C.c_int), ("min_step", C.c_double), ("factorizations", C.c_longlong),
-                ("activity_checks", C.c_longlong), ("screening_redos", C.c_longlong)]
+                ("activity_checks", C.c_longlong), ("screening_redos", C.c_longlong), ("row_fixes", C.c_longlong)]
 
 
 def _ip(a: np.ndarray):
@@ -157,6 +158,10 @@ class CompiledModel:
             a.params = _dp(params)
             a.jac_pos, a.mass_pos = _ip(hold(lay.jac_pos)), _ip(hold(lay.mass_pos))
             a.role = lay.role
+            fix_rows = hold(np.ascontiguousarray(f.fix_rows(lay), dtype=np.int32))
+            fix_modes = hold(np.ascontiguousarray(k.jac_modes if len(fix_rows) else (), dtype=np.int32))
+            a.nfix_rows, a.fix_rows = len(fix_rows), _ip(fix_rows)
+            a.nfix_modes, a.fix_modes = len(fix_modes), _ip(fix_modes)
         m = ModelStruct()
         m.abi_version = ABI_VERSION
         m.nq, m.nz, m.nw, m.nx = f.nq, f.nz, f.nw, f.nx
@@ -176,6 +181,7 @@ class CompiledModel:
         m.newton_max_iter, m.max_halvings = nt.max_iter, nt.max_halvings
         m.newton_reuse = int(nt.reuse_factors)
         m.newton_reuse_steps = int(nt.reuse_steps)
+        m.newton_fix_rows = int(nt.fix_switched_rows)
         m.nominal = _dp(hold(np.ascontiguousarray(f.nominal, dtype=float)))
         names = hold([n.encode() for n in f.var_names])
         m.var_names = hold((C.c_char_p * max(len(names), 1))(*names))
