@@ -1,4 +1,3 @@
-#include <stdlib.h>
 /* ftcas step driver: generalized-alpha residual, Newton iterations, step halving, modes.
  * See ftcas/discretize/scheme.py for the scheme and ftcas_runtime.h for the API. */
 #include "ftcas_runtime.h"
@@ -897,21 +896,9 @@ int ftcas_static(ftcas_instance* s, int max_iter) {
               max_iter, var_name(m, worst, buf, sizeof buf));
 }
 
-/* accelerations, velocities and rates at n+1 from the unknown x (Newmark relations) */
-static void kinematics(ftcas_instance* s, double h) {
-  const ftcas_model* m = s->m;
-  const double b = m->beta, g = m->gamma;
-  for (int i = 0; i < m->nq; ++i) {
-    const double a = (s->x[i] - s->x_old[i] - h * s->v_old[i]) / (b * h * h) - (0.5 / b - 1.0) * s->acc_old[i];
-    s->acc[i] = a;
-    s->v[i] = s->v_old[i] + h * ((1.0 - g) * s->acc_old[i] + g * a);
-  }
-  for (int i = m->nq; i < m->nq + m->nz; ++i)
-    s->acc[i] = (s->x[i] - s->x_old[i] - h * (1.0 - g) * s->acc_old[i]) / (g * h);
-}
-
-/* kinematics() and the point the alpha scheme evaluates at, xa, va, acc_m, in one pass: the same operations
- * per entry, and no pointer of the instance aliases another, which lets the compiler take two at a time */
+/* accelerations, velocities and rates at n+1 from the unknown x (Newmark relations), and the point the alpha
+ * scheme evaluates at, xa, va, acc_m, in one pass: no pointer of the instance aliases another, which lets the
+ * compiler take two entries at a time */
 static void alpha_point(ftcas_instance* s, double h) {
   const ftcas_model* m = s->m;
   const int nq = m->nq, nqz = m->nq + m->nz, nx = m->nx;
@@ -1232,7 +1219,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     if (converged) {
       const int screened = n_far > 0 && !s->no_screening;
       s->screening = 0;
-      kinematics(s, h);
+      alpha_point(s, h);
       s->t += h;
       memcpy(s->u, u_next, sizeof(double) * m->nu);
       s->stats.steps++;

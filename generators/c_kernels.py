@@ -66,14 +66,14 @@ static inline double ftcas_fmin(double x, double y) { return x < y || y != y ? x
 
 
 def _inline_min_max(body: str) -> str:
-    """CasADi's casadi_fmax / casadi_fmin helpers calling the inline versions (unchanged if their text differs)."""
-    calls = ("return fmax(x, y);", "return fmin(x, y);")
-    if not all(c in body for c in calls):
+    """CasADi's casadi_fmax / casadi_fmin helpers calling the inline versions (each left as it is where its
+    text differs, and the whole body where it has no math.h to put them after)."""
+    head, sep, rest = body.partition("#include <math.h>\n")
+    if not sep:
         return body
     for name in ("fmax", "fmin"):
-        body = body.replace(f"return {name}(x, y);", f"return ftcas_{name}(x, y);")
-    head, sep, rest = body.partition("#include <math.h>\n")
-    return head + sep + _MIN_MAX + rest if sep else body
+        rest = rest.replace(f"return {name}(x, y);", f"return ftcas_{name}(x, y);")
+    return head + sep + _MIN_MAX + rest
 
 
 def library_sources(model: FlatModel) -> dict[str, str]:

@@ -77,8 +77,7 @@ def model_data_source(flat: FlatModel) -> str:
         params = k.c_params(lay.params)          # with the parameter-only values the C functions read
         out += [_ints(f"{p}_xmap", lay.xmap), _ints(f"{p}_umap", lay.umap), _doubles(f"{p}_params", params),
                 _ints(f"{p}_jac_pos", lay.jac_pos), _ints(f"{p}_mass_pos", lay.mass_pos)]
-        fix_rows = flat.fix_rows(lay)
-        fix_modes = k.jac_modes if len(fix_rows) else ()
+        fix_rows, fix_modes = flat.fix_rows(lay)
         out += [_ints(f"{p}_fix_rows", fix_rows), _ints(f"{p}_fix_modes", fix_modes)]
         arrays.append("  {\"%s\", %d, %d, %d, %d, %d, %d, %d, %d, %d, %d, %d, %s_xmap, %s_umap, %d, %d, %s_params, "
                       "%s_jac_pos, %s_mass_pos, %d, %d, %s_fix_rows, %d, %s_fix_modes}" % (

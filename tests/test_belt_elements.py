@@ -158,7 +158,7 @@ def test_switched_sliders_converge_on_kept_factors():
     assert [kernel.local[i].label for i in kernel.mode_rows] == ["radial_slider", "tangential_slider"]
     assert [kernel.mode_names[j] for j in kernel.jac_modes] == ["radial_sliding", "radial_held_valid",
                                                                  "tangential_sliding", "tangential_held_valid"]
-    assert sum(len(flat.fix_rows(lay)) for lay in flat.c_arrays) == 2     # in the compiled step, once each
+    assert sum(len(flat.fix_rows(lay)[0]) for lay in flat.c_arrays) == 2  # in the compiled step, once each
     slider = flat.var_index("hysteresis", "radial_slider", 0)
     # the same motion: the runs differ by what the Newton tolerance (1e-10 of the 1 mm nominal) leaves over
     # 1000 steps, a millionth of the slider's travel

@@ -113,21 +113,28 @@ class FlatModel:
         """The arrays of the compiled model: the declared ones, then the fused ones."""
         return self.arrays + self.fused
 
-    def fix_rows(self, lay: ArrayLayout) -> np.ndarray:
-        """The local rows of ``lay``'s kernel.mode_rows that the compiled step may correct on their own: rows of
-        unknowns no other element of the compiled step assembles (a friction element's slider state), so that
-        the row's step Jacobian is the element's own plus its capacity."""
+    @cached_property
+    def _assembled_by(self) -> np.ndarray:
+        """nx: how many elements of the compiled step assemble each unknown's row."""
+        counts = np.zeros(self.nx, dtype=np.int64)
+        for lay in self.c_arrays:
+            if lay.role != 1:
+                cols = lay.xmap.ravel()
+                np.add.at(counts, cols[cols >= 0], 1)
+        return counts
+
+    def fix_rows(self, lay: ArrayLayout) -> tuple[np.ndarray, tuple[int, ...]]:
+        """The local rows of ``lay``'s kernel.mode_rows that the compiled step may correct on their own (rows of
+        unknowns no other element of the compiled step assembles: a friction element's slider state, whose
+        step Jacobian row is the element's own plus its capacity), and the modes those rows depend on (none
+        without rows)."""
         rows = np.asarray(lay.kernel.mode_rows, dtype=np.int64)
         if not rows.size or lay.role == 1:
-            return np.zeros(0, dtype=np.int64)
-        counts = np.zeros(self.nx + 1, dtype=np.int64)
-        for other in self.c_arrays:
-            if other.role != 1:
-                cols = other.xmap.ravel()
-                np.add.at(counts, cols[cols >= 0], 1)
+            return np.zeros(0, dtype=np.int64), ()
         col = lay.xmap[:, rows]
-        owned = np.all((col >= 0) & (counts[np.maximum(col, 0)] == 1), axis=0)
-        return rows[owned]
+        owned = np.all((col >= 0) & (self._assembled_by[np.maximum(col, 0)] == 1), axis=0)
+        rows = rows[owned]
+        return rows, (lay.kernel.jac_modes if rows.size else ())
 
     @property
     def c_kernels(self) -> list[Kernel]:

@@ -26,10 +26,10 @@ CONFIGS = {
 }
 # The tire is pressed onto the road with the library's Newton tolerance (1e-10 of each unknown's nominal, 1 mm
 # for the belt's dofs) and rolls with STEP_TOL, as a host settles tight and steps looser. From the same
-# pressed state, rolling at 1e-6 moves the hub forces by at most about 1 N (rt: 0.31-0.98 N in the eleventh
-# session's runs) and 0.25 N (standard) against rolling at 1e-12 (`ftcas bench tolerance`; a discrete stick /
-# slide or contact decision going the other way can make that a few N: 1.9 N on standard in the sixth
-# session; README), far below
+# pressed state, rolling at 1e-5 moves the hub forces by at most 0.48 N (rt) and 0.19 N (standard) against
+# rolling at 1e-12 (`ftcas bench tolerance`, twelfth session; the eleventh session's step needed 1e-6 for
+# 0.98 / 0.25 N: the side walls' friction sliders now converge far below the tolerance; a discrete stick /
+# slide or contact decision going the other way can make it a few N: README), far below
 # what the step size itself moves them (36 N at the cleat against h / 4). (The press itself must stay tight:
 # the side walls' friction sliders stick wherever its iterations leave them, and a looser press shifts F_z
 # by 5-20 N for the whole run, which is what once looked like the rolling tolerance's error.)

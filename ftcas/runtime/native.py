@@ -158,8 +158,9 @@ class CompiledModel:
             a.params = _dp(params)
             a.jac_pos, a.mass_pos = _ip(hold(lay.jac_pos)), _ip(hold(lay.mass_pos))
             a.role = lay.role
-            fix_rows = hold(np.ascontiguousarray(f.fix_rows(lay), dtype=np.int32))
-            fix_modes = hold(np.ascontiguousarray(k.jac_modes if len(fix_rows) else (), dtype=np.int32))
+            rows, modes = f.fix_rows(lay)
+            fix_rows = hold(np.ascontiguousarray(rows, dtype=np.int32))
+            fix_modes = hold(np.ascontiguousarray(modes, dtype=np.int32))
             a.nfix_rows, a.fix_rows = len(fix_rows), _ip(fix_rows)
             a.nfix_modes, a.fix_modes = len(fix_modes), _ip(fix_modes)
         m = ModelStruct()
