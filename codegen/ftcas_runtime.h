@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 8
+#define FTCAS_ABI_VERSION 9
 
 /* status codes */
 #define FTCAS_OK 0
@@ -69,8 +69,11 @@ typedef struct {
   const int* jac_pos;      /* count * nnz_jac: position in the global Jacobian values, -1 = skip */
   const int* mass_pos;     /* count * nnz_mass: position in the global mass values, -1 = skip */
   int role;                /* 0: an array; 1: its residual and Jacobian come from a fused array; 2: a fused array
-                            * (one kernel for its members' residuals and Jacobians: no outputs, updates or mass of
-                            * its own; its modes are those of its one member with modes) */
+                            * (one kernel for its members' residuals and Jacobians: no updates or mass of its own;
+                            * its modes are those of its one member with modes) */
+  int y_from;              /* -1, or a member's outputs come from this fused array: its ny outputs are those of
+                            * the members with y_from pointing at it, one after the other in array order (the
+                            * side walls' hub wrench with one call a node) */
   /* first-order state rows whose step Jacobian depends on the element's modes and that no other element
    * assembles (a friction element's slider: stick or slide), and those modes: while the step iterates on LU
    * factors of other modes, it corrects these rows' Newton corrections with their own Jacobian rows */

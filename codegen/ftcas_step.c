@@ -110,7 +110,7 @@ static int array_of_output(const ftcas_model* m, int idx, int* local) {
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
     const int off = idx - a->y_off;
-    if (a->ny > 0 && off >= 0 && off < a->count * a->ny) {
+    if (a->role != 2 && a->ny > 0 && off >= 0 && off < a->count * a->ny) {
       *local = off % a->ny;
       return ia;
     }
@@ -137,6 +137,9 @@ int ftcas_select_outputs(ftcas_instance* s, const unsigned char* want) {
   for (int k = 0; k < m->ngout; ++k)
     if (s->gout_want[k])
       for (int ia = 0; ia < m->narrays; ++ia) s->array_needed[ia] |= s->gout_arrays[(size_t)k * m->narrays + ia];
+  /* a member's outputs come from its fused array's kernel: that one is called */
+  for (int ia = 0; ia < m->narrays; ++ia)
+    if (s->array_needed[ia] && m->arrays[ia].y_from >= 0) s->array_needed[m->arrays[ia].y_from] = 1;
   return FTCAS_OK;
 }
 
@@ -382,47 +385,58 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
 static int screen(ftcas_instance* s, int mark, const double* x, const double* v, const double* acc, const double* u,
                   const double* modes, double t, const double* c, int* count) {
   const ftcas_model* m = s->m;
-  *count = 0;
+  /* counts and sizes in locals: the far marks are chars, which may alias anything, so a count kept through
+   * the pointer was stored and reloaded at every element */
+  int counted = 0;
   for (int ia = 0; ia < m->narrays; ++ia) {
     if (s->far_off[ia] < 0) continue;
     const ftcas_array* a = &m->arrays[ia];
     const ftcas_kernel* k = &m->kernels[a->kernel];
     const double margin = k->active_margin;
+    const int n = a->count;
     unsigned char* far = s->far + s->far_off[ia];
     double* act_last = s->act_last + s->far_off[ia];
     if (mark && s->act_valid) {
-      for (int e = 0; e < a->count; ++e) {
-        far[e] = act_last[e] < -margin;
-        *count += far[e];
+      for (int e = 0; e < n; ++e) {
+        const int f = act_last[e] < -margin;
+        far[e] = (unsigned char)f;
+        counted += f;
       }
     } else {
       const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
       group_bound gb = {0, 0.0};
       gather_inputs(s, a, u);
-      for (int e = 0; e < a->count; ++e) {
+      for (int e = 0; e < n; ++e) {
         if (heads && heads[e]) gb.valid = 0;
         if (!mark && !far[e]) continue;
         double act;
-        const int st = screened_activity(s, a, k, e, heads ? &gb : NULL, x, v, acc, modes, t, c, &act);
-        if (st) return st;
+        if (gb.valid && gb.value <= 0.0 && !active_by_mode(k, a, modes, e)) {
+          act = gb.value;             /* the group's bound, known: screened_activity's answer without the call */
+        } else {
+          const int st = screened_activity(s, a, k, e, heads ? &gb : NULL, x, v, acc, modes, t, c, &act);
+          if (st) return st;
+        }
         act_last[e] = act;
         if (mark) {
           far[e] = act < -margin;
-          *count += far[e];
+          counted += far[e];
         } else if (act > 0.0) {
           far[e] = 0;
-          (*count)++;
+          counted++;
         }
       }
     }
     if (mark) {                       /* the iterations' list of the elements left in */
       int* near = s->near + s->far_off[ia];
       int n_near = 0;
-      for (int e = 0; e < a->count; ++e)
-        if (!far[e]) near[n_near++] = e;
+      for (int e = 0; e < n; ++e) {
+        near[n_near] = e;
+        n_near += !far[e];
+      }
       s->near_count[ia] = n_near;
     }
   }
+  *count = counted;
   return FTCAS_OK;
 }
 
@@ -1288,7 +1302,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
   double* yy = y ? y : (g ? s->y_all : NULL);
   for (int ia = 0; ia < m->narrays; ++ia) {
     const ftcas_array* a = &m->arrays[ia];
-    if (!a->ny || a->role == 2 || (!y && !s->array_needed[ia])) continue;
+    if (!a->ny || a->y_from >= 0 || (!y && !s->array_needed[ia])) continue;
     const ftcas_kernel* kk = &m->kernels[a->kernel];
     /* looked at first: the elements screened out of the last step (likely inactive still) */
     const unsigned char* hint = !y && g && s->sums_vanish[ia] && s->far_off[ia] >= 0 ? s->far_prev + s->far_off[ia]
@@ -1299,10 +1313,12 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     for (int e = 0; e < a->count; ++e) {
       if (heads && heads[e]) gb.valid = 0;
       if (hint && hint[e]) {
-        double act;
-        const int st = screened_activity(s, a, kk, e, heads ? &gb : NULL, s->x, s->v, s->acc, s->modes, s->t, NULL,
-                                         &act);
-        if (st) return st;
+        double act = gb.value;        /* the group's bound where known (see screen) */
+        if (!(gb.valid && gb.value <= 0.0 && !active_by_mode(kk, a, s->modes, e))) {
+          const int st = screened_activity(s, a, kk, e, heads ? &gb : NULL, s->x, s->v, s->acc, s->modes, s->t,
+                                           NULL, &act);
+          if (st) return st;
+        }
         if (!(act > 0.0)) {
           double* ye = yy + a->y_off + (size_t)e * a->ny;
           for (int j = 0; j < a->ny; ++j)
@@ -1314,7 +1330,18 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
       double* out = s->yloc;
       if (call(s, a, e, K_OUTPUT, s->modes, s->t, NULL, out, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d]", a->name, e);
-      if (yy) memcpy(yy + a->y_off + (size_t)e * a->ny, out, sizeof(double) * a->ny);
+      if (!yy) continue;
+      if (a->role != 2) {
+        memcpy(yy + a->y_off + (size_t)e * a->ny, out, sizeof(double) * a->ny);
+        continue;
+      }
+      /* a fused array's outputs: its members' (y_from), one after the other in array order */
+      for (int ib = 0, j = 0; ib < m->narrays && j < a->ny; ++ib) {
+        const ftcas_array* b = &m->arrays[ib];
+        if (b->y_from != ia) continue;
+        memcpy(yy + b->y_off + (size_t)e * b->ny, out + j, sizeof(double) * b->ny);
+        j += b->ny;
+      }
     }
   }
   if (g) {

@@ -80,10 +80,10 @@ def model_data_source(flat: FlatModel) -> str:
         fix_rows, fix_modes = flat.fix_rows(lay)
         out += [_ints(f"{p}_fix_rows", fix_rows), _ints(f"{p}_fix_modes", fix_modes)]
         arrays.append("  {\"%s\", %d, %d, %d, %d, %d, %d, %d, %d, %d, %d, %d, %s_xmap, %s_umap, %d, %d, %s_params, "
-                      "%s_jac_pos, %s_mass_pos, %d, %d, %s_fix_rows, %d, %s_fix_modes}" % (
+                      "%s_jac_pos, %s_mass_pos, %d, %d, %d, %s_fix_rows, %d, %s_fix_modes}" % (
                           lay.name, lay.kernel_index, lay.count, k.nq, k.nz, k.nw, len(k.mode_names),
                           len(k.input_names), params.shape[1], len(k.output_names), lay.jac_pos.shape[1],
-                          lay.mass_pos.shape[1], p, p, lay.mode_off, lay.y_off, p, p, p, lay.role,
+                          lay.mass_pos.shape[1], p, p, lay.mode_off, lay.y_off, p, p, p, lay.role, lay.y_from,
                           len(fix_rows), p, len(fix_modes), p))
     lu = flat.lu
     out += [_ints("jac_rowptr", flat.jac_rowptr), _ints("jac_colind", flat.jac_colind),

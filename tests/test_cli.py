@@ -65,7 +65,7 @@ def test_inspect_options_reach_build_system():
     assert info["options"] == {"n": 12, "k": 1e5}
     # the compiled step assembles each mass with its link to the next in one call; the grounded foundation alone
     assert info["fused"] == [{"name": "segment+link", "members": ["segment", "link"], "count": 12, "unknowns": 2,
-                              "jacobian_entries": 4}]
+                              "jacobian_entries": 4, "outputs_of": []}]
 
 
 def test_inspect_table():

@@ -95,3 +95,37 @@ def test_fused_arrays_assemble_what_their_members_do(loaded):
         r2, j2 = separate.evaluate(x, v, u=u, modes=modes, t=0.1, c=c, h=2e-4)
         np.testing.assert_allclose(r1, r2, rtol=1e-12, atol=1e-13 * np.abs(r2).max())
         np.testing.assert_allclose(j1, j2, rtol=1e-12, atol=1e-13 * np.abs(j2).max())
+
+
+def test_fused_outputs_are_their_members_outputs(loaded):
+    """The members that feed global outputs (the side wall, Maxwell arms and friction elements: the hub wrench)
+    take their outputs from the fused kernel, one call a node: every per-element and global output equals the
+    unfused model's, with all outputs recorded and with the hub wrench alone (the benchmark's and a vehicle
+    host's case), and with friction elements sliding."""
+    from ftcas.modeling.flat import flatten
+    from ftcas.runtime.native import compile_model
+    tire, inst, x, v, u = loaded
+    f = tire.flat
+    fused = f.fused[0]
+    by_fused = {f.arrays[i].name for i in fused.members if f.arrays[i].y_from == len(f.arrays)}
+    assert by_fused == {"sidewall", "maxwell", "hysteresis"}           # the members that the hub wrench sums
+    assert len(fused.kernel.output_names) == sum(len(f.layout(n).kernel.output_names) for n in by_fused)
+    plain = flatten(tire.system, scheme=f.scheme, newton=f.newton, fuse=False)
+    separate = compile_model(plain).instance()
+    modes = inst.modes.copy()
+    sliding = [i for i, n in enumerate(f.mode_names) if n.endswith("radial_sliding")]
+    modes[sliding[::2]] = 1.0
+    hub = [n for n in f.global_output_names if n.startswith("hub_")]
+    for one in (inst, separate):
+        one.reset(t=0.1, x=x, v=v, modes=modes, u=u)
+        one.initialize()
+    y1, g1 = inst.outputs()
+    y2, g2 = separate.outputs()
+    np.testing.assert_allclose(y1, y2, rtol=1e-12, atol=1e-12 * np.abs(y2).max())
+    np.testing.assert_allclose(g1, g2, rtol=1e-12, atol=1e-12 * np.abs(g2).max())
+    assert np.abs(g1[[f.global_output_names.index(n) for n in hub]]).max() > 1000.0     # the tire is loaded
+    # one step with the hub wrench alone recorded: the same wrench
+    r1 = inst.simulate(1, 2e-4, u=u, record_x=False, record_outputs=hub)
+    r2 = separate.simulate(1, 2e-4, u=u, record_x=False, record_outputs=hub)
+    for n in hub:
+        np.testing.assert_allclose(r1.output(n), r2.output(n), rtol=1e-9, atol=1e-6)

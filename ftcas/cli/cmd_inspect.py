@@ -68,7 +68,11 @@ def summary(flat) -> dict:
         "components": component_rows(flat),
         # the compiled step's fused arrays: one kernel call per element for several declared arrays
         "fused": [{"name": lay.name, "members": [flat.arrays[i].name for i in lay.members], "count": lay.count,
-                   "unknowns": lay.kernel.nx, "jacobian_entries": int(lay.jac_pos.shape[1])} for lay in flat.fused],
+                   "unknowns": lay.kernel.nx, "jacobian_entries": int(lay.jac_pos.shape[1]),
+                   # the members whose outputs it computes too (those feeding the step outputs: a tire's hub wrench)
+                   "outputs_of": [flat.arrays[i].name for i in lay.members
+                                  if flat.arrays[i].y_from == len(flat.arrays) + j]}
+                  for j, lay in enumerate(flat.fused)],
     }
 
 
@@ -123,8 +127,10 @@ def print_tables(info: dict) -> None:
         ("algebraic (w)", info["algebraic"]), ("unknowns", info["unknowns"]),
         ("inputs", info["inputs"]), ("parameters", info["parameters"]),
         ("elements", info["elements"]), ("kernels", info["kernels"]),
-        ("fused in the compiled step", "; ".join(f"{f['name']} ({f['unknowns']} unknowns, {f['jacobian_entries']} "
-                                                  f"Jacobian entries)" for f in info["fused"]) or "-"),
+        ("fused in the compiled step", "; ".join(
+            f"{f['name']} ({f['unknowns']} unknowns, {f['jacobian_entries']} Jacobian entries"
+            + (f"; outputs of {', '.join(f['outputs_of'])}" if f["outputs_of"] else "") + ")"
+            for f in info["fused"]) or "-"),
         ("Jacobian size", f"{info['jacobian_size']} x {info['jacobian_size']}"),
         ("Jacobian non-zeros", info["jacobian_nnz"]),
         ("Jacobian density", f"{info['jacobian_density']:.4g}"),

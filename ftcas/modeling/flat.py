@@ -44,6 +44,8 @@ class ArrayLayout:
     # 2: a fused array (residual and Jacobian of its members, nothing else)
     role: int = 0
     members: tuple[int, ...] = ()   # a fused array's members (indices into FlatModel.arrays)
+    # a member's outputs computed by its fused array (index into FlatModel.c_arrays), -1: by its own kernel
+    y_from: int = -1
 
 
 @dataclass
@@ -491,7 +493,9 @@ def flatten(system: System, scheme: Scheme | None = None, newton: NewtonOptions 
             gidx += list(lay.y_off + elems * ny + lay.kernel.output_names.index(oname))
         gptr.append(len(gidx))
 
-    fused = _fused_arrays(layouts, var_kinds, input_names, all_jac, nx, len(kernels)) if fuse else []
+    feeding = {aname for go in system.global_outputs.values() if go.name in system.step_outputs
+               for aname, _, _ in go.terms}
+    fused = _fused_arrays(layouts, var_kinds, input_names, all_jac, nx, len(kernels), feeding) if fuse else []
     i32 = lambda a: np.ascontiguousarray(a, dtype=np.int32)  # noqa: E731
     for lay in layouts + fused:
         lay.xmap, lay.umap = i32(lay.xmap), i32(lay.umap)
@@ -543,14 +547,17 @@ def _join(union: list[np.ndarray], lay: ArrayLayout) -> list[int] | None:
 
 
 def _fused_arrays(layouts: list[ArrayLayout], var_kinds: list[str], input_names: list[str], all_jac: np.ndarray,
-                  nx: int, nkernels: int) -> list[ArrayLayout]:
+                  nx: int, nkernels: int, feeding: set[str] = frozenset()) -> list[ArrayLayout]:
     """Groups of arrays, none with an activity check or a grounded unknown, whose element e acts on unknowns
     shared with element e of the others (a belt node's side wall, Maxwell arms, friction elements, the links and joints
     at the node), each assembled by one fused kernel: one call, gather and scatter per element instead of
-    one per member. The members keep their outputs, mode updates and mass (role 1); at most one member of
-    a group has modes, which the fused kernel reads where they lie. Parameters of the same name and the same
-    values in every element are taken once, so that the kernel's common subexpressions find what the
-    members compute alike (the node's polar deflection)."""
+    one per member. The members keep their mode updates and mass (role 1); at most one member of a group has
+    modes, which the fused kernel reads where they lie. The outputs of the members named in ``feeding`` (those
+    that the system's step outputs sum: a tire's side walls, Maxwell arms and friction elements for its hub
+    wrench) come from the fused kernel too (their ``y_from``), the others' from their own kernels: a host that
+    reads the wrench alone does not pay for the belt's energies. Parameters of the same name and the same values in every
+    element are taken once, so that the kernel's common subexpressions find what the members compute alike
+    (the node's polar deflection)."""
     fused, cache, used = [], {}, set()
     for start, lay0 in enumerate(layouts):
         if start in used or not _fusable(lay0):
@@ -598,8 +605,10 @@ def _fused_arrays(layouts: list[ArrayLayout], var_kinds: list[str], input_names:
                     pnames.append(name)
                     pcols.append(col)
             parts.append(FusedMember(lay.kernel, tuple(slot_of[s] for s in slots), tuple(inputs), tuple(params),
-                                     bool(lay.kernel.mode_names)))
-        key = tuple((id(p.kernel), p.slots, p.inputs, p.params, p.reads_modes) for p in parts) + ((nq, nz, nw),)
+                                     bool(lay.kernel.mode_names),
+                                     lay.name in feeding and bool(lay.kernel.output_names)))
+        key = tuple((id(p.kernel), p.slots, p.inputs, p.params, p.reads_modes, p.outputs) for p in parts) + \
+            ((nq, nz, nw),)
         name = "+".join(layouts[i].name for i, _ in members)
         if key not in cache:
             cache[key] = (fuse_kernels(f"kf{len(cache)}", name, parts, nq, nz, nw,
@@ -612,8 +621,10 @@ def _fused_arrays(layouts: list[ArrayLayout], var_kinds: list[str], input_names:
         if not np.array_equal(all_jac[np.minimum(jac_pos, len(all_jac) - 1)], keys):
             raise ModelError(f"fused arrays {name}: a Jacobian entry outside the model's pattern")
         moded_member = next((layouts[i] for i, _ in members if layouts[i].kernel.mode_names), None)
-        for i, _ in members:
+        for (i, _), part in zip(members, parts):
             layouts[i].role = 1
+            if part.outputs:
+                layouts[i].y_from = len(layouts) + len(fused)
         params = np.column_stack(pcols) if pcols else np.zeros((lay0.count, 0))
         fused.append(ArrayLayout(name, kernel_index, kernel, lay0.count, xmap, np.asarray(umap, dtype=np.int64),
                                  moded_member.mode_off if moded_member else 0, 0, params, jac_pos,

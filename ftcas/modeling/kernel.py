@@ -346,12 +346,14 @@ def _vanishing_outputs(component: Component, b: ElementBuilder) -> tuple[str, ..
 class FusedMember:
     """One array's place in a fused kernel: where its local unknowns, inputs and parameters sit in the
     fused kernel's (slots into [q; z; w], indices into u and p), and whether the fused kernel reads its
-    modes (one member at most)."""
+    modes (one member at most), and whether its outputs are among the fused kernel's (``outputs``: the arrays
+    that feed global outputs, such as the hub wrench, so that a step's outputs make one call per element too)."""
     kernel: Kernel
     slots: tuple[int, ...]
     inputs: tuple[int, ...]
     params: tuple[int, ...]
     reads_modes: bool
+    outputs: bool = False
 
 
 class _Fused(Component):
@@ -368,7 +370,9 @@ def fuse_kernels(prefix: str, name: str, members: list[FusedMember], nq: int, nz
     (a belt node's side wall, Maxwell arms and friction elements): the members' functions called on their
     slices of one local view and summed. The step makes one call, one gather and one scatter per element
     instead of one per member, and CasADi's common subexpressions find what the members share (the node's
-    polar deflection: an atan2 each). Mass, outputs and mode updates stay with the members' own arrays."""
+    polar deflection: an atan2 each). Its outputs are those of the members marked ``outputs``, one after the
+    other in the members' order (named ``member.output``), which the step writes where the members' own
+    would go; mass, mode updates and the other members' outputs stay with the members' own arrays."""
     nx = nq + nz + nw
     q, v, acc = ca.SX.sym("q", nq), ca.SX.sym("v", nq), ca.SX.sym("a", nq)
     z, w = ca.SX.sym("z", nz), ca.SX.sym("w", nw)
@@ -377,6 +381,7 @@ def fuse_kernels(prefix: str, name: str, members: list[FusedMember], nq: int, nz
     u, p, t, c = ca.SX.sym("u", len(input_names)), ca.SX.sym("p", npar), ca.SX.sym("t"), ca.SX.sym("c", 6)
     x = ca.vertcat(q, z, w)
     r, r_only, jac = ca.SX.zeros(nx), ca.SX.zeros(nx), ca.SX(nx, nx)
+    outputs, output_names = [], []
     rates = 0
     for m in members:
         k = m.kernel
@@ -391,20 +396,24 @@ def fuse_kernels(prefix: str, name: str, members: list[FusedMember], nq: int, nz
         r_only = r_only + ca.mtimes(place, k.residual(*args))
         jac = jac + ca.mtimes(ca.mtimes(place, j_k), place.T)
         rates |= k.rates_read
+        if m.outputs:
+            outputs.append(k.output(*args))
+            output_names += [f"{k.name}.{o}" for o in k.output_names]
     args = [q, v, acc, z, w, modes, u, p, t, c]
 
     def function(fname, outs, out_names, arguments=args):
         return ca.Function(f"{prefix}_{fname}", arguments, ca.cse(list(outs)), list(ARG_NAMES), out_names)
 
     exprs = {"eval": ([r, jac], ["r", "J"]), "mass": ([ca.SX(nq + nz, nq + nz)], ["M"]),
-             "output": ([ca.SX(0, 1)], ["y"]), "update": ([ca.SX(0, 1)], ["m_next"]), "residual": ([r_only], ["r"])}
+             "output": ([ca.vertcat(*outputs) if outputs else ca.SX(0, 1)], ["y"]),
+             "update": ([ca.SX(0, 1)], ["m_next"]), "residual": ([r_only], ["r"])}
     c_funcs, derive = _hoisted(prefix, exprs, args, function)
     kinds = ["dof"] * nq + ["state"] * nz + ["algebraic"] * nw
     return Kernel(
         c_funcs=c_funcs, derive=derive, component=_Fused(name), builder=None,
         local=[LocalVar(kind, ("fused", i)) for i, kind in enumerate(kinds)], nq=nq, nz=nz, nw=nw,
         param_names=[f"p{i}" for i in range(npar)], input_names=list(input_names),
-        mode_names=list(moded[0].kernel.mode_names) if moded else [], output_names=[],
+        mode_names=list(moded[0].kernel.mode_names) if moded else [], output_names=output_names,
         eval=function("eval", *exprs["eval"]), residual=function("residual", *exprs["residual"]),
         mass=function("mass", *exprs["mass"]), output=function("output", *exprs["output"]),
         update=function("update", *exprs["update"]), rates_read=rates, **_mode_dependence(jac, modes, nq, nz))

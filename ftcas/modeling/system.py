@@ -121,6 +121,9 @@ class System:
     arrays: dict[str, ElementArray] = field(default_factory=dict)
     connections: list[tuple[PortSelection, PortSelection | None]] = field(default_factory=list)
     global_outputs: dict[str, GlobalOutput] = field(default_factory=dict)
+    # global outputs a coupled host reads after every step (a tire's hub wrench): the compiled step computes
+    # the outputs of the elements that feed them with the fewest kernel calls (flat._fused_arrays)
+    step_outputs: set[str] = field(default_factory=set)
     _kernels: dict[tuple, Kernel] = field(default_factory=dict)
 
     def add(self, name: str, component: Component, count: int = 1, **params) -> ElementArray:
@@ -159,13 +162,16 @@ class System:
             raise ModelError(f"{port.label} is not an external port")
         self.connections.append((port, None))
 
-    def output(self, name: str, array: ElementArray, output: str, elements=None) -> None:
-        """A global output: the sum of one per-element output over ``elements`` (all by default)."""
+    def output(self, name: str, array: ElementArray, output: str, elements=None, every_step: bool = False) -> None:
+        """A global output: the sum of one per-element output over ``elements`` (all by default).
+        ``every_step``: one a coupled host reads after every step (``step_outputs``)."""
         if output not in array.kernel.output_names:
             raise ModelError(f"{array.name} has no output {output!r}; it has {array.kernel.output_names}")
         idx = np.arange(array.count) if elements is None else np.atleast_1d(np.asarray(elements, dtype=int))
         go = self.global_outputs.setdefault(name, GlobalOutput(name, []))
         go.terms.append((array.name, output, idx))
+        if every_step:
+            self.step_outputs.add(name)
 
     def flatten(self, **options):
         from .flat import flatten

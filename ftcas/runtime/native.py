@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 8
+ABI_VERSION = 9
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -45,7 +45,7 @@ class ArrayStruct(C.Structure):
                 ("nw", C.c_int), ("nmode", C.c_int), ("nu", C.c_int), ("np", C.c_int), ("ny", C.c_int),
                 ("nnz_jac", C.c_int), ("nnz_mass", C.c_int), ("xmap", _i), ("umap", _i), ("mode_off", C.c_int),
                 ("y_off", C.c_int), ("params", _d), ("jac_pos", _i), ("mass_pos", _i), ("role", C.c_int),
-                ("nfix_rows", C.c_int), ("fix_rows", _i), ("nfix_modes", C.c_int), ("fix_modes", _i)]
+                ("y_from", C.c_int), ("nfix_rows", C.c_int), ("fix_rows", _i), ("nfix_modes", C.c_int), ("fix_modes", _i)]
 
 
 class SoilArrayStruct(C.Structure):
@@ -157,7 +157,7 @@ class CompiledModel:
             a.mode_off, a.y_off = lay.mode_off, lay.y_off
             a.params = _dp(params)
             a.jac_pos, a.mass_pos = _ip(hold(lay.jac_pos)), _ip(hold(lay.mass_pos))
-            a.role = lay.role
+            a.role, a.y_from = lay.role, lay.y_from
             rows, modes = f.fix_rows(lay)
             fix_rows = hold(np.ascontiguousarray(rows, dtype=np.int32))
             fix_modes = hold(np.ascontiguousarray(modes, dtype=np.int32))

@@ -144,7 +144,7 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
             sys.output(prefix + "damping_power", arr, "damping_power")
     for out in HUB_OUTPUTS:
         for arr in rim_side:
-            sys.output(prefix + out, arr, out)
+            sys.output(prefix + out, arr, out, every_step=True)
     return sys
 
 
