@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 9
+#define FTCAS_ABI_VERSION 10
 
 /* status codes */
 #define FTCAS_OK 0
@@ -52,6 +52,10 @@ typedef struct {
   ftcas_work_fn bound_work;
   int nbound_params;   /* a group: consecutive elements with the same local variables and the same values of */
   const int* bound_params; /* ... these parameters (those B reads) */
+  ftcas_fn rows_jac;   /* optional (may be 0): the step Jacobian's entries in the mode rows alone (fix_rows) */
+  ftcas_work_fn rows_jac_work;
+  int nrows_jac;           /* how many: entry k is the rows_jac_entries[k]-th nonzero of eval's J */
+  const int* rows_jac_entries;
 } ftcas_kernel;
 
 typedef struct {

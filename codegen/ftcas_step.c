@@ -150,7 +150,7 @@ static double* dalloc(size_t n, int* ok) {
 }
 
 /* element-local evaluation: gather, call kernel function `which`, return its status */
-enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE, K_ACTIVE, K_RESIDUAL, K_BOUND };
+enum { K_EVAL, K_MASS, K_OUTPUT, K_UPDATE, K_ACTIVE, K_RESIDUAL, K_BOUND, K_ROWS_JAC };
 
 /* x[xm[j]] for j < n into out, a fixed zero where xm < 0; an array without ground (grounded[ia] = 0, the
  * usual case) reads without a test per entry */
@@ -191,7 +191,7 @@ static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const
   if (which == K_ACTIVE || which == K_BOUND) s->stats.activity_checks++;
   ftcas_fn f = which == K_EVAL ? k->eval : which == K_MASS ? k->mass : which == K_OUTPUT ? k->output
              : which == K_UPDATE ? k->update : which == K_RESIDUAL ? k->residual : which == K_BOUND ? k->bound
-             : k->active;
+             : which == K_ROWS_JAC ? k->rows_jac : k->active;
   s->arg[0] = s->xloc;
   s->arg[1] = s->vloc;
   s->arg[2] = s->aloc;
@@ -500,16 +500,24 @@ static int fix_rows_build(ftcas_instance* s, const double* x, const double* v, c
         inputs = 1;
       }
       gather(s, a, e, x, v, acc);
-      if (call(s, a, e, K_EVAL, s->modes, t, c, s->rloc, s->jloc))
-        return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", m->kernels[a->kernel].name, a->name, e);
+      /* the rows' entries alone where the kernel has them (a node's 2 slider rows of 25), else its whole
+       * Jacobian: entry k is the element Jacobian's nonzero entry[k] */
+      const ftcas_kernel* kk = &m->kernels[a->kernel];
+      const int by_rows = kk->rows_jac != 0;
+      const int nent = by_rows ? kk->nrows_jac : a->nnz_jac;
+      if (call(s, a, e, by_rows ? K_ROWS_JAC : K_EVAL, s->modes, t, c, by_rows ? s->jloc : s->rloc,
+               by_rows ? NULL : s->jloc))
+        return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", kk->name, a->name, e);
       const int* xm = a->xmap + (size_t)e * n;
       const int* jp = a->jac_pos + (size_t)e * a->nnz_jac;
       for (int j = 0; j < a->nfix_rows; ++j) {
         const int g = xm[a->fix_rows[j]], lo = m->jac_rowptr[g], len = m->jac_rowptr[g + 1] - lo;
         double* val = s->fix_val + nval;
         for (int p = 0; p < len; ++p) val[p] = 0.0;
-        for (int k = 0; k < a->nnz_jac; ++k)
-          if (jp[k] >= lo && jp[k] < lo + len) val[jp[k] - lo] += s->jloc[k];
+        for (int k = 0; k < nent; ++k) {
+          const int pos = jp[by_rows ? kk->rows_jac_entries[k] : k];
+          if (pos >= lo && pos < lo + len) val[pos - lo] += s->jloc[k];
+        }
         for (int k = m->mass_rowptr[g]; k < m->mass_rowptr[g + 1]; ++k) val[m->mass_to_jac[k] - lo] += c_cap * s->mass[k];
         s->fix_row[s->nfix] = g;
         s->fix_start[s->nfix] = nval;
@@ -641,6 +649,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     work_max(kk->active_work, &sa, &sr, &si, &sw);
     work_max(kk->residual_work, &sa, &sr, &si, &sw);
     work_max(kk->bound_work, &sa, &sr, &si, &sw);
+    work_max(kk->rows_jac_work, &sa, &sr, &si, &sw);
   }
   s->xloc = dalloc(mx, &ok); s->vloc = dalloc(mx, &ok); s->aloc = dalloc(mx, &ok); s->uloc = dalloc(mu, &ok); s->rloc = dalloc(mx, &ok);
   s->jloc = dalloc(mj, &ok); s->yloc = dalloc(my > mmode ? my : mmode, &ok); s->mloc = dalloc(mm, &ok);
@@ -926,8 +935,10 @@ static void alpha_point(ftcas_instance* s, double h) {
   double* restrict xa = s->xa;
   double* restrict va = s->va;
   double* restrict acc_m = s->acc_m;
+  /* reciprocals once instead of two divisions an unknown (GCC keeps divisions without -ffast-math) */
+  const double inv_bhh = 1.0 / (b * h * h), inv_gh = 1.0 / (g * h), acc_keep = 0.5 / b - 1.0;
   for (int i = 0; i < nq; ++i) {
-    const double a = (x[i] - x_old[i] - h * v_old[i]) / (b * h * h) - (0.5 / b - 1.0) * acc_old[i];
+    const double a = (x[i] - x_old[i] - h * v_old[i]) * inv_bhh - acc_keep * acc_old[i];
     const double vi = v_old[i] + h * ((1.0 - g) * acc_old[i] + g * a);
     acc[i] = a;
     v[i] = vi;
@@ -936,7 +947,7 @@ static void alpha_point(ftcas_instance* s, double h) {
     acc_m[i] = (1.0 - am) * a + am * acc_old[i];
   }
   for (int i = nq; i < nqz; ++i) {
-    const double a = (x[i] - x_old[i] - h * (1.0 - g) * acc_old[i]) / (g * h);
+    const double a = (x[i] - x_old[i] - h * (1.0 - g) * acc_old[i]) * inv_gh;
     acc[i] = a;
     xa[i] = (1.0 - af) * x[i] + af * x_old[i];
     acc_m[i] = (1.0 - am) * a + am * acc_old[i];

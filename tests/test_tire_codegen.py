@@ -129,3 +129,34 @@ def test_fused_outputs_are_their_members_outputs(loaded):
     r2 = separate.simulate(1, 2e-4, u=u, record_x=False, record_outputs=hub)
     for n in hub:
         np.testing.assert_allclose(r1.output(n), r2.output(n), rtol=1e-9, atol=1e-6)
+
+
+def test_rows_jacobian_is_the_jacobian_in_the_mode_rows(loaded):
+    """The fix rows' own kernel (Kernel.rows_jac: the step Jacobian's entries in the rows that depend on
+    modes, the friction sliders') gives exactly eval's J entries there, at a loaded tire's node with its
+    friction elements sticking and sliding, and covers every entry of those rows; the kernels without such
+    rows have none."""
+    tire, inst, x, v, u = loaded
+    f = tire.flat
+    for k in f.c_kernels:
+        assert (k.rows_jac is None) == (not k.mode_rows)
+    arrays = [lay for lay in f.c_arrays if lay.kernel.mode_rows]
+    assert {lay.name for lay in arrays} >= {"belt+sidewall+maxwell+hysteresis+link+joint"}
+    c = np.array([1.0, 5e3, 1e7, 1.0, 1.0, 2e-4])        # an integrator's coefficients and h
+    for lay in arrays:
+        k = lay.kernel
+        rows = np.asarray(k.eval.sparsity_out(1).row())
+        entries = np.asarray(k.rows_jac_entries)
+        assert set(rows[entries]) == set(k.mode_rows)
+        assert np.count_nonzero(np.isin(rows, k.mode_rows)) == len(entries)
+        e = 7
+        xl = x[lay.xmap[e]]
+        for sliding in (0.0, 1.0):
+            # sliding, or sticking at a held position
+            modes = np.array([sliding if n.endswith("_sliding") else 1.0 if n.endswith("_valid") else 1e-3
+                              for n in k.mode_names])
+            args = [xl[:k.nq], v[lay.xmap[e, :k.nq]], np.zeros(k.nq), xl[k.nq:k.nq + k.nz], xl[k.nq + k.nz:],
+                    modes, u[lay.umap], lay.params[e], 0.1, c]
+            full = np.asarray(k.eval(*args)[1].nonzeros()).ravel()
+            assert np.isfinite(full[entries]).all() and np.abs(full[entries]).max() > 0
+            np.testing.assert_array_equal(np.asarray(k.rows_jac(*args)).ravel(), full[entries])

@@ -80,6 +80,10 @@ class Kernel:
     # LU factors are of other modes (codegen/ftcas_step.c, fix_mode_rows)
     mode_rows: tuple[int, ...] = ()
     jac_modes: tuple[int, ...] = ()
+    # the step Jacobian's entries in those rows alone (indices into eval's J nonzeros) and the function that
+    # computes them: the correction of the rows needs them, not the whole element Jacobian
+    rows_jac: ca.Function | None = None
+    rows_jac_entries: tuple[int, ...] = ()
     c_funcs: dict | None = None       # name -> the function as compiled to C: arguments with p extended
     derive: ca.Function | None = None  # p -> the parameter-only values that extend it (None: none)
 
@@ -106,7 +110,8 @@ class Kernel:
 
     def functions(self) -> list[ca.Function]:
         return [self.eval, self.mass, self.output, self.update, self.residual] + \
-            ([self.active] if self.active is not None else []) + ([self.bound] if self.bound is not None else [])
+            ([self.active] if self.active is not None else []) + ([self.bound] if self.bound is not None else []) + \
+            ([self.rows_jac] if self.rows_jac is not None else [])
 
     def c_functions(self) -> list[ca.Function]:
         """The functions as the C calls them (same order as :meth:`functions`): p extended by
@@ -246,6 +251,9 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         exprs["active"] = ([b.activity], ["active"])
     if b.activity_group_bound is not None:
         exprs["bound"] = ([b.activity_group_bound], ["bound"])
+    dependence = _mode_dependence(jac, m, nq, nz)
+    rows_exprs, rows_entries = _rows_jac_exprs(jac, dependence)
+    exprs.update(rows_exprs)
     c_funcs, derive = _hoisted(prefix, exprs, args, function)
 
     return Kernel(
@@ -269,7 +277,7 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         active_mode=list(b.modes).index(b.activity_mode) if b.activity_mode is not None else -1,
         rates_read=_rates_read(nq, v, acc, [r, jac, mass, outputs, updates] + ([b.activity] if b.activity is not None
                                                                                  else [])),
-        **_mode_dependence(jac, m, nq, nz),
+        **dependence, **_rows_jac(exprs, rows_entries, function),
     )
 
 
@@ -287,6 +295,24 @@ def _mode_dependence(jac, modes, nq: int, nz: int) -> dict:
             rows.append(i)
             used.update(reads)
     return {"mode_rows": tuple(rows), "jac_modes": tuple(sorted(used))}
+
+
+def _rows_jac_exprs(jac, dependence: dict) -> tuple[dict, tuple[int, ...]]:
+    """For a kernel with mode rows: its "rows_jac" function as an ``exprs`` entry (the step Jacobian's entries
+    in those rows, in the order of its J nonzeros), and those entries' indices among J's nonzeros."""
+    rows = set(dependence.get("mode_rows", ()))
+    if not rows:
+        return {}, ()
+    entries = tuple(k for k, r in enumerate(jac.sparsity().row()) if r in rows)
+    nonzeros = jac.nonzeros()
+    return {"rows_jac": ([ca.vertcat(*[nonzeros[k] for k in entries])], ["J_rows"])}, entries
+
+
+def _rows_jac(exprs: dict, entries: tuple[int, ...], function) -> dict:
+    """Kernel fields rows_jac and rows_jac_entries (none without mode rows)."""
+    if "rows_jac" not in exprs:
+        return {}
+    return {"rows_jac": function("rows_jac", *exprs["rows_jac"]), "rows_jac_entries": entries}
 
 
 def _hoisted(prefix: str, exprs: dict, args: list, function):
@@ -407,6 +433,9 @@ def fuse_kernels(prefix: str, name: str, members: list[FusedMember], nq: int, nz
     exprs = {"eval": ([r, jac], ["r", "J"]), "mass": ([ca.SX(nq + nz, nq + nz)], ["M"]),
              "output": ([ca.vertcat(*outputs) if outputs else ca.SX(0, 1)], ["y"]),
              "update": ([ca.SX(0, 1)], ["m_next"]), "residual": ([r_only], ["r"])}
+    dependence = _mode_dependence(jac, modes, nq, nz)
+    rows_exprs, rows_entries = _rows_jac_exprs(jac, dependence)
+    exprs.update(rows_exprs)
     c_funcs, derive = _hoisted(prefix, exprs, args, function)
     kinds = ["dof"] * nq + ["state"] * nz + ["algebraic"] * nw
     return Kernel(
@@ -416,4 +445,4 @@ def fuse_kernels(prefix: str, name: str, members: list[FusedMember], nq: int, nz
         mode_names=list(moded[0].kernel.mode_names) if moded else [], output_names=output_names,
         eval=function("eval", *exprs["eval"]), residual=function("residual", *exprs["residual"]),
         mass=function("mass", *exprs["mass"]), output=function("output", *exprs["output"]),
-        update=function("update", *exprs["update"]), rates_read=rates, **_mode_dependence(jac, modes, nq, nz))
+        update=function("update", *exprs["update"]), rates_read=rates, **dependence, **_rows_jac(exprs, rows_entries, function))

@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 9
+ABI_VERSION = 10
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -37,7 +37,8 @@ class KernelStruct(C.Structure):
                                            "active", "active_work")] + [("active_margin", C.c_double)] + \
         [(n, _fn) for n in ("residual", "residual_work", "vanishing")] + [("active_rates", C.c_int), ("active_mode", C.c_int), ("rates_read", C.c_int),
                                                     ("bound", _fn), ("bound_work", _fn), ("nbound_params", C.c_int),
-                                                    ("bound_params", _i)]
+                                                    ("bound_params", _i), ("rows_jac", _fn), ("rows_jac_work", _fn),
+                                                    ("nrows_jac", C.c_int), ("rows_jac_entries", _i)]
 
 
 class ArrayStruct(C.Structure):
