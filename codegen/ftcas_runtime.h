@@ -56,6 +56,7 @@ typedef struct {
   ftcas_work_fn rows_jac_work;
   int nrows_jac;           /* how many: entry k is the rows_jac_entries[k]-th nonzero of eval's J */
   const int* rows_jac_entries;
+  int active_reads_modes;  /* 1: the activity check reads the element's modes */
 } ftcas_kernel;
 
 typedef struct {

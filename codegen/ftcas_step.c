@@ -37,6 +37,7 @@ struct ftcas_instance {
   double* act_last;                   /* per element of screened arrays: its activity when last looked at */
   unsigned char* group_head;          /* per element of screened arrays with a group bound: first of its group */
   int act_valid;                      /* act_last is of the state the last accepted step ended at */
+  int act_final;                      /* ... and exactly so for the far elements (far_prev): see step_once */
   int* far_off;                       /* per array: offset into far, -1 when not screened */
   unsigned char* sums_vanish;         /* per array: every output of it in a global sum is zero while inactive */
   unsigned char* gout_want;           /* per global output: computed by ftcas_outputs (ftcas_select_outputs) */
@@ -807,6 +808,7 @@ int ftcas_set_state(ftcas_instance* s, double t, const double* x, const double* 
   if (u && (st = check_finite(s, u, m->nu, "input", m->input_names))) return st;
   s->t = t;
   s->act_valid = 0;                   /* a new state: the next step screens from scratch */
+  s->act_final = 0;
   s->lu_h = 0.0;                      /* ... and factors afresh */
   s->h_prev = 0.0;                    /* ... and predicts from this state alone */
   if (x) memcpy(s->x, x, sizeof(double) * m->nx);
@@ -872,7 +874,7 @@ int ftcas_initialize(ftcas_instance* s) {
   const double c[6] = {0.0, 0.0, 1.0, 0.0, 1.0, 0.0};
   int st, worst = -1;
   double err = INFINITY;
-  s->act_valid = 0;
+  s->act_valid = s->act_final = 0;
   s->lu_h = 0.0;                      /* initialisation factors another matrix into lu */
   s->h_prev = 0.0;                    /* ... and sets new accelerations */
   memset(s->acc, 0, sizeof(double) * nqz);
@@ -900,7 +902,7 @@ int ftcas_static(ftcas_instance* s, int max_iter) {
   const ftcas_model* m = s->m;
   const double c[6] = {1.0, 0.0, 0.0, 1.0, 1.0, 0.0};
   int st, worst = -1;
-  s->act_valid = 0;
+  s->act_valid = s->act_final = 0;
   s->lu_h = 0.0;                      /* static solves factor other matrices into lu */
   s->h_prev = 0.0;
   memset(s->v, 0, sizeof(double) * m->nq);
@@ -1080,6 +1082,7 @@ int ftcas_soil_reset(ftcas_instance* s, const double* zmax) {
 
 int ftcas_soil_exchange(ftcas_instance* s, int record) {
   if (!s) return FTCAS_ERR_ARG;
+  s->act_final = 0;                   /* modes change */
   return soil_exchange(s, record);
 }
 
@@ -1227,6 +1230,8 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       exhausted = 0;
       break;
     }
+    /* the step's end: its kinematics at the converged point (the screening's check below looks there) */
+    if (converged) alpha_point(s, h);
     if (converged && s->screening) {
       /* did a screened element come into action after all? then redo the step looking at everyone */
       int woke = 0;
@@ -1244,7 +1249,6 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     if (converged) {
       const int screened = n_far > 0 && !s->no_screening;
       s->screening = 0;
-      alpha_point(s, h);
       s->t += h;
       memcpy(s->u, u_next, sizeof(double) * m->nu);
       s->stats.steps++;
@@ -1252,6 +1256,9 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       s->stats.last_newton_iterations = it;
       if (h < s->stats.min_step) s->stats.min_step = h;
       s->act_valid = 1;               /* every screened element was looked at in this step */
+      /* ... and the far ones at its end, where the step leaves the state, when the alpha point is the step's end
+       * (Newmark: alpha_f = alpha_m = 0, the default trapezoidal rule): ftcas_outputs may take those */
+      s->act_final = screened && m->alpha_f == 0.0 && m->alpha_m == 0.0;
       /* the next step's predictor: this step's starting acc, by swapping buffers (acc_old is written anew
        * at the next step's start, and nothing reads it before) */
       double* held = s->acc_prev;
@@ -1270,7 +1277,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   }
   s->screening = 0;
   restore(s);
-  s->act_valid = 0;
+  s->act_valid = s->act_final = 0;
   s->lu_h = 0.0;
   /* a step begun on old factors and failed is retried as if there had been none: it fails, halves and
    * converges exactly where a step without reuse does */
@@ -1303,7 +1310,7 @@ int ftcas_step(ftcas_instance* s, double h, const double* u_next) {
 
 int ftcas_update_modes(ftcas_instance* s, double h) {
   if (!s || !(h >= 0.0)) return FTCAS_ERR_ARG;
-  s->act_valid = 0;
+  s->act_valid = s->act_final = 0;
   s->lu_h = 0.0;
   return update_modes(s, h);
 }
@@ -1319,13 +1326,18 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     const unsigned char* hint = !y && g && s->sums_vanish[ia] && s->far_off[ia] >= 0 ? s->far_prev + s->far_off[ia]
                                                                                      : NULL;
     const unsigned char* heads = hint && kk->bound ? s->group_head + s->far_off[ia] : NULL;
+    /* the far elements' activity as the step's end check found it, at this very state, where the activity
+     * reads no modes (the update after the step changed them) */
+    const double* final_act = hint && s->act_final && !kk->active_reads_modes ? s->act_last + s->far_off[ia] : NULL;
     group_bound gb = {0, 0.0};
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
       if (heads && heads[e]) gb.valid = 0;
       if (hint && hint[e]) {
         double act = gb.value;        /* the group's bound where known (see screen) */
-        if (!(gb.valid && gb.value <= 0.0 && !active_by_mode(kk, a, s->modes, e))) {
+        if (final_act) {              /* looked at where the step ended */
+          act = active_by_mode(kk, a, s->modes, e) ? 1.0 : final_act[e];
+        } else if (!(gb.valid && gb.value <= 0.0 && !active_by_mode(kk, a, s->modes, e))) {
           const int st = screened_activity(s, a, kk, e, heads ? &gb : NULL, s->x, s->v, s->acc, s->modes, s->t,
                                            NULL, &act);
           if (st) return st;
@@ -1361,9 +1373,20 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
         g[k] = NAN;                   /* not asked for (ftcas_select_outputs) */
         continue;
       }
-      double sum = 0.0;
-      for (int j = m->gout_ptr[k]; j < m->gout_ptr[k + 1]; ++j) sum += yy[m->gout_idx[j]];
-      g[k] = sum;
+      /* four partial sums: one chain of additions waited on each one's latency (a hub force sums some 600
+       * element outputs) */
+      const int* idx = m->gout_idx;
+      const int end = m->gout_ptr[k + 1];
+      double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+      int j = m->gout_ptr[k];
+      for (; j + 3 < end; j += 4) {
+        s0 += yy[idx[j]];
+        s1 += yy[idx[j + 1]];
+        s2 += yy[idx[j + 2]];
+        s3 += yy[idx[j + 3]];
+      }
+      for (; j < end; ++j) s0 += yy[idx[j]];
+      g[k] = (s0 + s1) + (s2 + s3);
     }
   }
   return FTCAS_OK;

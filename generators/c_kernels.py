@@ -46,12 +46,13 @@ def kernel_source(model: FlatModel) -> str:
             rows_entries = f"ftcas_rows_jac_entries_{i}"
             table.append(f"static const int {rows_entries}[{len(kernel.rows_jac_entries)}] = "
                          f"{{{', '.join(map(str, kernel.rows_jac_entries))}}};")
-        rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s, %d, %d, %d, %s, %s, %d, %s, %s, %s, %d, %s}" % (
+        rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s, %d, %d, %d, %s, %s, %d, %s, %s, %s, %d, %s, %d}" % (
             kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names),
             active or "0", (active + "_work") if active else "0", float(kernel.active_margin),
             resid, resid + "_work", vanishing, int(kernel.active_rates), kernel.active_mode, kernel.rates_read,
             bound or "0", (bound + "_work") if bound else "0", len(kernel.bound_params), bound_params,
-            rows_jac or "0", (rows_jac + "_work") if rows_jac else "0", len(kernel.rows_jac_entries), rows_entries))
+            rows_jac or "0", (rows_jac + "_work") if rows_jac else "0", len(kernel.rows_jac_entries), rows_entries,
+            int(kernel.active_modes)))
     table.append(f"static const ftcas_kernel ftcas_kernel_table[{max(len(rows), 1)}] = {{")
     table.append(",\n".join(rows))
     table.append("};")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ftcas.errors import ModelError
-from ftcas.road import (CrgRoad, GridRoad, HydropulserFunction, Plank, Pothole, Ramp, SineSweep, StochasticRoad,
+from ftcas.road import (Cleat, CrgRoad, GridRoad, HydropulserFunction, Plank, Pothole, Ramp, SineSweep, StochasticRoad,
                         road_from_spec)
 
 
@@ -51,6 +51,43 @@ def test_ramp_heights_and_slopes():
     assert slope(r, 1.25)[0] == pytest.approx(1.5 * 0.05 / 0.5)    # smoothstep: 3/2 h / L at the middle
     assert slope(r, 1.0)[0] == pytest.approx(0.0, abs=1e-12)        # C1 at both ends
     assert slope(r, 1.5)[0] == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("cleat", [Cleat(x0=0.4, height_m=0.01, width=0.02),
+                                   Cleat(x0=-0.2, height_m=0.03, width=0.05, ramp=0.02, direction_deg=30.0)])
+def test_cleat_top_near_bounds_its_heights_where_they_are(cleat):
+    """Road.top_near: no point of the road within a box about a centre is higher than the cleat's local top,
+    its full height near it and the ground plane (0) once the box cannot reach its foot: 20 000 random points
+    in 400 random boxes (the road's own heights, not the bound's formula); the bound is 0 for most boxes away
+    from the cleat, and exact at the foot."""
+    X, Y, RX, RY = ca.SX.sym("x"), ca.SX.sym("y"), ca.SX.sym("rx"), ca.SX.sym("ry")
+    top = ca.Function("top", [X, Y, RX, RY], [cleat.top_near(X, Y, RX, RY)])
+    height = ca.Function("height", [X, Y], [cleat.shape(X, Y, 0.0, _Builder())[0]]).map(50)
+    rng = np.random.default_rng(7)
+    zero = 0
+    for _ in range(400):
+        cx, cy, rx, ry = rng.uniform(-1.5, 1.5), rng.uniform(-0.5, 0.5), rng.uniform(0.0, 0.5), rng.uniform(0.0, 0.5)
+        bound = float(top(cx, cy, rx, ry))
+        assert bound in (0.0, cleat.height_m)
+        # corners and edges of the box most often, where it reaches furthest
+        dx, dy = rx * rng.choice([-1.0, 1.0, 0.0], 50) * rng.uniform(0.9, 1.0, 50), ry * rng.uniform(-1, 1, 50)
+        heights = np.asarray(height(cx + dx, cy + dy)).ravel()
+        assert heights.max() <= bound + 1e-15, (cx, cy, rx, ry, bound, heights.max())
+        zero += bound == 0.0
+    assert zero > 200                                  # most boxes are clear of the cleat: the bound says so
+    assert cleat.max_height() == cleat.height_m        # the global bound it refines
+    # at the foot: a box whose corner just reaches the cleat's foot (|s| = top + edge, where its height is 0),
+    # and one reaching a millimetre further in (height above 0 there)
+    a = math.radians(cleat.direction_deg)
+    foot = 0.5 * cleat.width + (cleat.ramp if cleat.ramp > 0 else 1e-3)
+    rx, ry = 0.2, 0.1
+    reach = abs(math.cos(a)) * rx + abs(math.sin(a)) * ry
+    for gap, expected in ((1e-9, 0.0), (-1e-3, cleat.height_m)):
+        s_c = foot + reach + gap
+        cx, cy = cleat.x0 + s_c * math.cos(a), s_c * math.sin(a)
+        assert float(top(cx, cy, rx, ry)) == expected
+        corner = float(np.asarray(height(cx - math.copysign(rx, math.cos(a)), cy - math.copysign(ry, math.sin(a)))).ravel()[0])
+        assert corner <= expected and (expected == 0.0 or corner > 0.0)
 
 
 def test_plank_edges():

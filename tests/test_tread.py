@@ -379,25 +379,36 @@ def test_rolling_step_tolerance_converges_from_one_pressed_state():
             inst.set_newton_tolerance(*bad)
 
 
-def test_segment_bound_proves_every_block_of_a_segment_off_the_road():
+@pytest.mark.parametrize("rim_x", [0.3, 1.0])
+def test_segment_bound_proves_every_block_of_a_segment_off_the_road(rim_x):
     """The tread's group bound (TreadBlock._segment_bound): one value B per belt segment such that B <= 0
     leaves every block of that segment off the road, so the step looks at a far segment once instead of at
     each of its blocks. Checked against each block's own penetration on a cleat for 3000 random states: the
     two nodes deflected by up to 30 mm radially, 10 mm along and across, 0.15 rad of torsion and 8 mm of
     lateral bending, the rim turned to any spin angle, up to 12 deg of camber and 5 deg of toe, at heights
-    that put the segment from well clear of the road to pressed into it. Never B <= 0 with a block on the
-    road, and the bound is useful: most segments clear of the road by more than 5 cm are proven clear."""
+    that put the segment from well clear of the road to pressed into it, the rim within ``rim_x`` of the cleat
+    (1 m: often beyond the tips' reach of it, where the bound takes the ground plane as the road's top,
+    Road.top_near). Never B <= 0 with a block on the road, and the bound is useful: most segments clear of the
+    road by more than 5 cm are proven clear; away from the cleat the bound is the one with the cleat's top
+    everywhere less the cleat's height, near it that one."""
     tire = Tire(Tire.from_file(PASSENGER, segments=60, shapes=3, blocks=15, strips=5).params, name="bound_cleat",
                 road=Cleat(x0=0.0, height_m=0.01, width=0.02))
     arr = next(a for a in tire.flat.arrays if a.name == "tread")
     k = arr.kernel
     assert k.bound is not None and "segment_reach" in [k.param_names[i] for i in k.bound_params]
+
+    class EverywhereTop(Cleat):                  # the cleat's height as the road's top anywhere (Road's default)
+        def top_near(self, x, y, reach_x, reach_y):
+            return self.max_height()
+
+    everywhere = Tire(tire.params, name="bound_cleat_everywhere", road=EverywhereTop(x0=0.0, height_m=0.01, width=0.02))
+    k_everywhere = next(a for a in everywhere.flat.arrays if a.name == "tread").kernel
     per = arr.count // 60
     names = [tire.flat.input_names[i] for i in arr.umap]
     u0 = tire.flat.input_defaults[arr.umap].copy()
     rng = np.random.default_rng(3)
     radius = tire.unloaded_radius
-    proven = clear = clear_proven = near = near_proven = 0
+    proven = clear = clear_proven = near = near_proven = away = 0
     for _ in range(3000):
         seg = int(rng.integers(60))
         q = np.zeros(k.nq)
@@ -408,7 +419,8 @@ def test_segment_bound_proves_every_block_of_a_segment_off_the_road():
             q[node + 4:node + 7] = rng.uniform(-0.008, 0.008, 3)
         rot = rim_rotation(rng.uniform(-0.09, 0.09), rng.uniform(-0.21, 0.21), rng.uniform(0, 2 * math.pi))
         u = u0.copy()
-        values = {"rim_pos_x": rng.uniform(-0.3, 0.3), "rim_pos_y": 0.0, "rim_pos_z": radius + rng.uniform(-0.04, 0.3)}
+        values = {"rim_pos_x": rng.uniform(-rim_x, rim_x), "rim_pos_y": 0.0,
+                  "rim_pos_z": radius + rng.uniform(-0.04, 0.3)}
         values.update({f"rim_rot_{i + 1}{j + 1}": rot[i, j] for i in range(3) for j in range(3)})
         for key, value in values.items():
             u[names.index(key)] = value
@@ -416,6 +428,12 @@ def test_segment_bound_proves_every_block_of_a_segment_off_the_road():
         args = lambda p: [q, np.zeros(k.nq), np.zeros(k.nq), [], [], np.zeros(len(k.mode_names)), u, p, 0.0,  # noqa: E731
                           [1, 1, 1, 1, 1, 2.5e-4]]
         bound = float(k.bound(*args(params[0])))
+        bound_everywhere = float(k_everywhere.bound(*args(params[0])))
+        if abs(values["rim_pos_x"]) > 0.6:            # the tips cannot reach the cleat: the ground is the top
+            away += 1
+            assert bound == pytest.approx(bound_everywhere - 0.01, abs=1e-12)
+        elif abs(values["rim_pos_x"]) < 0.3:
+            assert bound == bound_everywhere
         pens = np.array([float(k.active(*args(p))) for p in params])
         if bound <= 0:
             proven += 1
@@ -427,6 +445,7 @@ def test_segment_bound_proves_every_block_of_a_segment_off_the_road():
             near += 1
             near_proven += bound <= 0
     assert proven > 1000 and clear > 500 and clear_proven > 0.8 * clear, (proven, clear, clear_proven)
+    assert away > (1000 if rim_x > 0.6 else -1)
     # along the section's own axes the shoulders' lateral offset counts with the torsion and camber: segments
     # 5-10 cm off the road are proven too (with the offsets counted in any direction: 34 of 150)
     assert near > 100 and near_proven > 0.8 * near, (near, near_proven)

@@ -73,6 +73,7 @@ class Kernel:
     active_margin: float = 0.0
     vanishing: tuple[str, ...] = ()   # outputs exactly zero wherever active <= 0
     active_rates: bool = False        # the activity check reads velocities or accelerations
+    active_modes: bool = False        # the activity check reads the element's modes
     active_mode: int = -1             # index of a mode that makes the element active where > 0.5, -1: none
     rates_read: int = 3               # what any of its functions reads: 1 velocities, 2 accelerations (bits)
     # first-order state rows whose step Jacobian depends on the element's modes (a friction slider's row: stick
@@ -274,6 +275,7 @@ def compile_kernel(component: Component, prefix: str) -> Kernel:
         active_margin=b.activity_margin,
         vanishing=_vanishing_outputs(component, b),
         active_rates=b.activity is not None and nq > 0 and bool(ca.depends_on(b.activity, ca.vertcat(v, acc))),
+        active_modes=b.activity is not None and m.numel() > 0 and bool(ca.depends_on(b.activity, m)),
         active_mode=list(b.modes).index(b.activity_mode) if b.activity_mode is not None else -1,
         rates_read=_rates_read(nq, v, acc, [r, jac, mass, outputs, updates] + ([b.activity] if b.activity is not None
                                                                                  else [])),

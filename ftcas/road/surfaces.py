@@ -59,6 +59,14 @@ class Road:
         contact point above it cannot touch (the tread screens whole belt segments by it)."""
         return None
 
+    def top_near(self, x, y, reach_x, reach_y):
+        """An upper bound of the road's height at any time over the points (x + dx, y + dy) with |dx| <= reach_x
+        and |dy| <= reach_y (SX expressions or numbers), or None where no bound is declared. By default the
+        highest point anywhere (max_height); a road with local features bounds them where they are (a cleat:
+        its height near it, the ground plane elsewhere), so that a contact element's group bound proves more
+        elements off the road."""
+        return self.max_height()
+
     def surface(self, x, y, t, e) -> Surface:
         height, velocity = self.shape(x, y, t, e)
         scale = e.input("road_friction_scale", 1.0) if "road_friction_scale" not in e.inputs \
@@ -128,6 +136,15 @@ class Cleat(Road):
 
     def max_height(self):
         return self.height_m
+
+    def top_near(self, x, y, reach_x, reach_y):
+        # the shape is exactly 0 where |s| >= top + edge; a point of the box has |s| >= |s_c| - the box's reach
+        # along the cleat's direction
+        a = math.radians(self.direction_deg)
+        s_c = (x - self.x0) * math.cos(a) + y * math.sin(a)
+        reach = abs(math.cos(a)) * reach_x + abs(math.sin(a)) * reach_y
+        edge = self.ramp if self.ramp > 0 else 1e-3
+        return ca.if_else(ca.fabs(s_c) - reach < 0.5 * self.width + edge, self.height_m, 0.0)
 
     def shape(self, x, y, t, e):
         a = math.radians(self.direction_deg)

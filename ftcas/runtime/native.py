@@ -38,7 +38,8 @@ class KernelStruct(C.Structure):
         [(n, _fn) for n in ("residual", "residual_work", "vanishing")] + [("active_rates", C.c_int), ("active_mode", C.c_int), ("rates_read", C.c_int),
                                                     ("bound", _fn), ("bound_work", _fn), ("nbound_params", C.c_int),
                                                     ("bound_params", _i), ("rows_jac", _fn), ("rows_jac_work", _fn),
-                                                    ("nrows_jac", C.c_int), ("rows_jac_entries", _i)]
+                                                    ("nrows_jac", C.c_int), ("rows_jac_entries", _i),
+                                                    ("active_reads_modes", C.c_int)]
 
 
 class ArrayStruct(C.Structure):

@@ -147,8 +147,8 @@ class TreadBlock(BeltComponent):
                     v_road=v_road, fscale=fscale, n_road=n_road, pen=pen, pen_rate=pen_rate,
                     depth=depth, worn=worn, height_new=height_new, stiffening=stiffening, trig=trig, radius=radius)
 
-    def _segment_bound(self, e, g: dict, road_top: float):
-        """B: the road's highest point less a lower bound of every tip's height over the blocks of one segment
+    def _segment_bound(self, e, g: dict, road):
+        """B: the road's highest point near the rim less a lower bound of every tip's height over the blocks of one segment
         (nodes a and b); B <= 0 proves them all off the road. A tip is the crown point at its (xi, theta)
         plus the cross-section's turned offset (at most sqrt(y^2 + drop^2)), the bending shapes' push along the
         unit contour normal (at most max |a_k| max |psi_k|) and its height along the unit block normal
@@ -187,7 +187,13 @@ class TreadBlock(BeltComponent):
         section_axes = row * (y_max * beta + drop_max + height_max + bends) + (y_max + drop_max * beta) * lateral_z
         lowest = (rim.position[2] + crown - row * largest(0) - largest(1) * lateral_z
                   - ca.fmin(any_direction, section_axes))
-        return road_top - lowest
+        # the road's top within the tips' reach from the rim centre: a tip is the rim centre plus the rotation of
+        # the crown point (radius + w) e_r + u e_t + v e_y (no longer than radius + |w| + |u| + |v|) and its
+        # offsets, whose global x and y are at most the rotation's first and second row's length times that
+        extent = radius + ca.fmax(ca.fabs(w_low), ca.fabs(w_high)) + largest(0) + largest(1) + reach + bends
+        top = road.top_near(rim.position[0], rim.position[1], ca.norm_2(rim.rotation[0, :]) * extent,
+                            ca.norm_2(rim.rotation[1, :]) * extent)
+        return top - lowest
 
     def _apply_road_force(self, e, g: dict, f_n, f_tip):
         """Road on block: normal push, and the tip's pull back along the road. The block is a lever
@@ -242,9 +248,9 @@ class TreadBlock(BeltComponent):
         e.active_when(pen, margin=5e-3, vanishing=VANISHING_OUTPUTS, active_if=in_contact_prev)
         # option segment_bound (ftcas.tire.assembly.add_tread gives it with the per-segment parameters): screen
         # a far segment's blocks with one bound, on roads that declare their highest point
-        road_top = self.options["road"].max_height()
-        if self.options.get("segment_bound") and road_top is not None:
-            e.group_bound(self._segment_bound(e, g, road_top))
+        road = self.options["road"]
+        if self.options.get("segment_bound") and road.max_height() is not None:
+            e.group_bound(self._segment_bound(e, g, road))
         # Kelvin-Voigt with the damping force limited to the elastic one: a plain c pen + d pen' jumps to d pen'
         # the instant a block touches (Hunt & Crossley's objection to it), and that jump at blocks entering
         # the patch made Newton stall between touching and not (on the benchmark 44-130 halved steps a
