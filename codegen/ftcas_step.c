@@ -442,14 +442,24 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
 }
 
 /* r[q,z rows] += M * rate;  jac[mass entries] += (c_mass for q rows, c_cap for z rows) * M */
-static void add_inertia(ftcas_instance* s, const double* rate, double c_mass, double c_cap, double* r, double* jac) {
+static void add_inertia(ftcas_instance* s, const double* restrict rate, double c_mass, double c_cap,
+                        double* restrict r, double* restrict jac) {
   const ftcas_model* m = s->m;
-  for (int i = 0; i < m->nq + m->nz; ++i) {
-    const double ci = i < m->nq ? c_mass : c_cap;
-    for (int k = m->mass_rowptr[i]; k < m->mass_rowptr[i + 1]; ++k) {
-      r[i] += s->mass[k] * rate[m->mass_colind[k]];
-      if (jac) jac[m->mass_to_jac[k]] += ci * s->mass[k];
-    }
+  const int nq = m->nq, nqz = m->nq + m->nz;
+  const int* restrict ptr = m->mass_rowptr;
+  const int* restrict col = m->mass_colind;
+  const double* restrict mass = s->mass;
+  /* each row's sum in a local, in the same order (the same bits): through r the compiler reloaded it */
+  for (int i = 0; i < nqz; ++i) {
+    double ri = r[i];
+    for (int k = ptr[i]; k < ptr[i + 1]; ++k) ri += mass[k] * rate[col[k]];
+    r[i] = ri;
+  }
+  if (!jac) return;
+  const int* restrict to_jac = m->mass_to_jac;
+  for (int i = 0; i < nqz; ++i) {
+    const double ci = i < nq ? c_mass : c_cap;
+    for (int k = ptr[i]; k < ptr[i + 1]; ++k) jac[to_jac[k]] += ci * mass[k];
   }
 }
 
