@@ -193,6 +193,26 @@ def test_grid_exact_at_nodes_and_bilinear_between():
     np.testing.assert_allclose(g.heights_at(xs[:, None], ys[None, :]), H, atol=1e-15)
 
 
+def test_grid_max_height_bounds_the_bilinear_road():
+    """A bilinear grid road declares its highest node as its highest point (the tread then screens belt
+    segments by it): 200 000 random points in and around a rough grid (outside, the edge is held) are never
+    higher, and the road comes within a millimetre of it; a B-spline grid, which may overshoot its nodes,
+    declares none."""
+    rng = np.random.default_rng(4)
+    heights = rng.normal(scale=0.01, size=(60, 9))
+    heights[17, 4] = 0.05                                  # one sharp peak
+    road = GridRoad(heights=heights, x0=-1.0, y0=-0.2, dx=0.05, dy=0.05)
+    top = road.max_height()
+    assert 0.05 <= top < 0.05 + 2e-9                    # the highest node, a hair above for rounding
+    x = rng.uniform(-1.5, 2.5, 200_000)
+    y = rng.uniform(-0.5, 0.5, 200_000)
+    x[:1000] = -1.0 + 17 * 0.05 + rng.uniform(-0.01, 0.01, 1000)     # about the peak
+    y[:1000] = -0.2 + 4 * 0.05 + rng.uniform(-0.01, 0.01, 1000)
+    z = road.heights_at(x, y)
+    assert z.max() <= top and z.max() > top - 1e-3
+    assert GridRoad(heights=heights, x0=-1.0, y0=-0.2, dx=0.05, dy=0.05, method="bspline").max_height() is None
+
+
 def test_grid_bspline_through_nodes_and_single_column():
     H = np.sin(np.linspace(0, 3, 8))[:, None] * np.cos(np.linspace(0, 2, 6))[None, :] * 0.01
     g = GridRoad(heights=H, dx=0.1, dy=0.1, method="bspline")

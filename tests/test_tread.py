@@ -451,25 +451,46 @@ def test_segment_bound_proves_every_block_of_a_segment_off_the_road(rim_x):
     assert near > 100 and near_proven > 0.8 * near, (near, near_proven)
 
 
-def test_segment_bound_leaves_the_rolling_tire_the_same_bits():
-    """Rolled over a cleat, the tire whose blocks are screened a segment at a time (the road declares its
-    highest point) gives the same hub wrench and block outputs, bit for bit, as the one that checks every
-    block (a road without a declared maximum)."""
+@pytest.mark.parametrize("kind", ["cleat", "grid"])
+def test_segment_bound_leaves_the_rolling_tire_the_same_bits(kind):
+    """Rolled over a cleat, or a bilinear grid road with a 10 mm step of the cleat's width, the tire whose
+    blocks are screened a segment at a time (the road declares its highest point, and the cleat its height
+    where it is) gives the same hub wrench and block outputs, bit for bit, as the one that checks every block
+    (a road without a declared maximum)."""
+    from ftcas.road import GridRoad
+
     class UnboundedCleat(Cleat):
         def max_height(self):
             return None
 
+    class UnboundedGrid(GridRoad):
+        def max_height(self):
+            return None
+
+    x_grid = np.arange(0.0, 1.5, 0.005)
+    step = {"heights": np.where(np.abs(x_grid - 0.5) < 0.011, 0.01, 0.0)[:, None], "x0": 0.0, "dx": 0.005}
+    roads = {"cleat": (Cleat(x0=0.5, height_m=0.01, width=0.02), UnboundedCleat(x0=0.5, height_m=0.01, width=0.02)),
+             "grid": (GridRoad(**step), UnboundedGrid(**step))}[kind]
     base = Tire.from_file(PASSENGER, segments=60, shapes=3, blocks=15, strips=5).params
     results = []
-    for road, name in ((Cleat(x0=0.5, height_m=0.01, width=0.02), "cleat_by_segment"),
-                       (UnboundedCleat(x0=0.5, height_m=0.01, width=0.02), "cleat_by_block")):
+    for road, name in zip(roads, (f"{kind}_by_segment", f"{kind}_by_block")):
         tire = Tire(base, name=name, road=road)
         assert (next(a for a in tire.flat.arrays if a.name == "tread").kernel.bound is None) == (road.max_height() is None)
         n, h = 300, 2.5e-4
         deflection, U = _rolling_path(tire, RollingCase(10.0, alpha_deg=1.0, load=LOAD), n, h)
         inst = press(tire, deflection, increments=10)
         inst.initialize()
+        pressed = (inst.time, inst.x, inst.v, inst.modes, inst.inputs)
         results.append(inst.simulate(n, h, u=U, record_x=True, record_outputs=True))
+        if name.endswith("by_segment"):
+            # the hub wrench alone, as a host reads it (the far elements' activity from the step's end check)
+            hub = [o for o in tire.flat.global_output_names if o.startswith("hub_")]
+            t, x, v, modes, u = pressed
+            inst.reset(t=t, x=x, v=v, modes=modes, u=u)
+            inst.initialize()
+            alone = inst.simulate(n, h, u=U, record_x=False, record_outputs=hub)
     by_segment, by_block = results
     assert np.array_equal(by_segment.x, by_block.x) and np.array_equal(by_segment.y, by_block.y)
+    for o in hub:
+        assert np.array_equal(alone.output(o), by_block.output(o)), o
     assert np.ptp(by_segment.output("hub_force_z")) > 100.0       # the cleat was met

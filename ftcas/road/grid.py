@@ -100,13 +100,26 @@ class GridRoad(Road):
     def y_nodes(self) -> np.ndarray:
         return self.y0 + self.dy * np.arange(self.heights.shape[1])
 
+    def max_height(self):
+        """The highest node for bilinear interpolation, which weights the four corner nodes of a cell by
+        weights >= 0 summing to 1 and holds the edge outside the grid (so nothing is higher; a hair above it
+        for rounding), None for the B-spline, which may overshoot its nodes."""
+        if self._method() != "linear":
+            return None
+        top = float(self.heights.max())
+        return top + 1e-9 * (1.0 + abs(top))
+
+    def _method(self) -> str:
+        nx, ny = self.heights.shape
+        if self.method == "bspline" and min(n for n in (nx, ny) if n > 1) < 4:
+            return "linear"           # a cubic B-spline needs 4 nodes per direction
+        return self.method
+
     # --- the expression -------------------------------------------------------------------------
     def _interpolant(self):
         if self._fn is None:
             nx, ny = self.heights.shape
-            method = self.method
-            if method == "bspline" and min(n for n in (nx, ny) if n > 1) < 4:
-                method = "linear"     # a cubic B-spline needs 4 nodes per direction
+            method = self._method()
             if method == "linear":
                 # node lookup by (integer) index; the bilinear weights are written in SX below, because
                 # CasADi's linear interpolant has a zero second derivative (its cross term d2h/dxdy would
