@@ -191,6 +191,12 @@ def test_grid_exact_at_nodes_and_bilinear_between():
     assert g.height(xs[-1] + 3, ys[-1] + 3) == pytest.approx(H[-1, -1])
     assert slope(g, -5.0, ys[3])[0] == 0.0
     np.testing.assert_allclose(g.heights_at(xs[:, None], ys[None, :]), H, atol=1e-15)
+    # a long grid line (its nodes found by floored division, not a search) against numpy's linear interpolation
+    # at its nodes and at random points
+    long = GridRoad(heights=rng.normal(0, 0.01, (5000, 1)), x0=3.0, dx=0.005)
+    x = np.concatenate([long.x_nodes, rng.uniform(2.0, 29.0, 5000)])
+    np.testing.assert_allclose(long.heights_at(x, 0.0), np.interp(x, long.x_nodes, long.heights[:, 0]),
+                               rtol=0, atol=1e-12)
 
 
 def test_grid_max_height_bounds_the_bilinear_road():

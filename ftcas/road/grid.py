@@ -128,7 +128,10 @@ class GridRoad(Road):
             else:
                 grids = [g for g, n in ((self.x_nodes, nx), (self.y_nodes, ny)) if n > 1]
             data = self.heights.ravel(order="F")        # CasADi: first grid dimension fastest
-            self._fn = (method, ca.interpolant(f"road_grid_{self.digest[:12]}_{method}", method, grids, data))
+            # the integer grids of the bilinear lookup are uniform: a node's index by floored division instead of
+            # a binary search of the grid line ("exact": the rt benchmark over a 3400-node grid 278 -> 191 us a step)
+            opts = {"lookup_mode": ["exact"] * len(grids)} if method == "linear" else {}
+            self._fn = (method, ca.interpolant(f"road_grid_{self.digest[:12]}_{method}", method, grids, data, opts))
         return self._fn
 
     def shape(self, x, y, t, e):
