@@ -162,6 +162,22 @@ def test_iso8608_variance_matches_psd_integral():
     assert _sample_variance(r) == pytest.approx(target, rel=0.04)
 
 
+@pytest.mark.parametrize("road", [SineSweep(amplitude=0.004, lambda_start=1.0, lambda_end=0.05, x0=0.0, x1=10.0),
+                                  StochasticRoad(road_class="D", seed=2, n_waves=60)])
+def test_wave_roads_declare_a_highest_point_they_never_exceed(road):
+    """A sine sweep's highest point is its amplitude, an ISO 8608 road's the sum of its cosines' amplitudes:
+    100 000 sampled heights (before, along and after the sweep) stay below it, and the sweep reaches it."""
+    top = road.max_height()
+    x = np.random.default_rng(5).uniform(-5.0, 200.0, 100_000)
+    if isinstance(road, SineSweep):
+        z = road.profile(x)[0]
+        assert top == road.amplitude and z.max() > 0.999 * top
+    else:
+        z = road.profile(x)
+        assert top == pytest.approx(road.waves()[1].sum(), rel=1e-8)
+    assert z.max() <= top
+
+
 def test_iso8608_class_ordering():
     v = [_sample_variance(StochasticRoad(road_class=c, seed=3, n_waves=100), n=20000) for c in "ABCDEFGH"]
     assert all(b > a for a, b in zip(v, v[1:]))

@@ -403,6 +403,9 @@ class SineSweep(Road):
         """Phase (rad) at x, numeric."""
         return float(self._phase(ca.DM(float(x))))
 
+    def max_height(self):
+        return self.amplitude
+
     def shape(self, x, y, t, e):
         return self.amplitude * ca.sin(self._phase(x)), ca.SX.zeros(3)
 
@@ -463,6 +466,13 @@ class StochasticRoad(Road):
         n, amp, phase = self.waves()
         x = np.asarray(x, dtype=float)
         return (amp * np.cos(2 * math.pi * n * x[..., None] + phase)).sum(-1)
+
+    def max_height(self):
+        """No higher than its amplitudes' sum (a hair above it for rounding): loose, all crests never line up,
+        but it lets the tread screen the belt segments far above the road."""
+        _, amp, _ = self.waves()
+        top = float(np.sum(amp))
+        return top + 1e-9 * (1.0 + top)
 
     def shape(self, x, y, t, e):
         n, amp, phase = self.waves()
