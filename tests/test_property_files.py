@@ -1,5 +1,6 @@
 """Property files: units at the boundary, exact round trips, and every bad file an error naming file, line, key."""
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -9,7 +10,7 @@ from hypothesis import strategies as st
 from ftcas.errors import FtcasError
 from ftcas.io import tir
 from ftcas.tire.model import Tire
-from ftcas.tire.parameters import load, read_structure, save
+from ftcas.tire.parameters import UnknownKeyWarning, load, read_structure, save
 from helpers import ROOT
 
 PASSENGER = ROOT / "models" / "passenger_205_55R16.tir"
@@ -139,7 +140,8 @@ _VALID = RING.read_text()
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.data())
 def test_random_and_mutated_files_never_crash(data):
-    """Any text: either a parameter set or an FtcasError naming the file; never another exception."""
+    """Any text: either a parameter set or an FtcasError naming the file; never another exception. A garbled key
+    is reported as unknown (a warning naming the file and line), as a user's typo would be."""
     kind = data.draw(st.sampled_from(["mutate", "random"]))
     if kind == "random":
         text = data.draw(st.text(alphabet=st.characters(blacklist_categories=("Cs",)), max_size=400))
@@ -164,12 +166,20 @@ def test_random_and_mutated_files_never_crash(data):
             if not lines:
                 break
         text = "\n".join(lines)
-    try:
-        params = read_structure(tir.parse(text, "fuzz.tir"))
-    except FtcasError as exc:
-        assert "fuzz.tir" in str(exc)
-        return
-    assert all(math.isfinite(v) for v in params.values.values())
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            params = read_structure(tir.parse(text, "fuzz.tir"))
+        except FtcasError as exc:
+            assert "fuzz.tir" in str(exc)
+            params = None
+    for w in caught:
+        if issubclass(w.category, UnknownKeyWarning):
+            assert "fuzz.tir:" in str(w.message), w.message
+        else:                          # anything else stays visible
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if params is not None:
+        assert all(math.isfinite(v) for v in params.values.values())
 
 
 def test_unknown_keys_are_kept_and_reported(tmp_path):
