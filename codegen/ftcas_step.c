@@ -222,18 +222,32 @@ typedef struct {
  * where B <= 0 proves the whole group inactive (B stands in for the activity then: it only steers which
  * elements the next step's iterations leave out, and the check at that step's end looks again); else its
  * own activity check */
-static int screened_activity(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int e, group_bound* gb,
-                             const double* x, const double* v, const double* acc, const double* modes, double t,
-                             const double* c, double* act) {
+static int checked_activity(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int e, group_bound* gb,
+                            const double* x, const double* v, const double* acc, const double* modes, double t,
+                            const double* c, double* act);
+
+/* the cheap answers inline (a mode says active, or the group's bound is known and proves it out: most elements
+ * a screening loop visits), the calls out of line */
+static inline int screened_activity(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int e,
+                                    group_bound* gb, const double* x, const double* v, const double* acc,
+                                    const double* modes, double t, const double* c, double* act) {
   *act = 1.0;
   if (active_by_mode(k, a, modes, e)) return FTCAS_OK;
-  if (gb) {
-    if (!gb->valid) {
-      gather_x(s, a, e, x);
-      if (call(s, a, e, K_BOUND, modes, t, c, &gb->value, NULL))
-        return fail(s, FTCAS_ERR_KERNEL, "group activity bound failed on element %s[%d]", a->name, e);
-      gb->valid = 1;
-    }
+  if (gb && gb->valid && gb->value <= 0.0) {
+    *act = gb->value;
+    return FTCAS_OK;
+  }
+  return checked_activity(s, a, k, e, gb, x, v, acc, modes, t, c, act);
+}
+
+static int checked_activity(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int e, group_bound* gb,
+                            const double* x, const double* v, const double* acc, const double* modes, double t,
+                            const double* c, double* act) {
+  if (gb && !gb->valid) {
+    gather_x(s, a, e, x);
+    if (call(s, a, e, K_BOUND, modes, t, c, &gb->value, NULL))
+      return fail(s, FTCAS_ERR_KERNEL, "group activity bound failed on element %s[%d]", a->name, e);
+    gb->valid = 1;
     if (gb->value <= 0.0) {
       *act = gb->value;
       return FTCAS_OK;
@@ -411,12 +425,8 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
         if (heads && heads[e]) gb.valid = 0;
         if (!mark && !far[e]) continue;
         double act;
-        if (gb.valid && gb.value <= 0.0 && !active_by_mode(k, a, modes, e)) {
-          act = gb.value;             /* the group's bound, known: screened_activity's answer without the call */
-        } else {
-          const int st = screened_activity(s, a, k, e, heads ? &gb : NULL, x, v, acc, modes, t, c, &act);
-          if (st) return st;
-        }
+        const int st = screened_activity(s, a, k, e, heads ? &gb : NULL, x, v, acc, modes, t, c, &act);
+        if (st) return st;
         act_last[e] = act;
         if (mark) {
           far[e] = act < -margin;
@@ -511,13 +521,10 @@ static int fix_rows_build(ftcas_instance* s, const double* x, const double* v, c
         inputs = 1;
       }
       gather(s, a, e, x, v, acc);
-      /* the rows' entries alone where the kernel has them (a node's 2 slider rows of 25), else its whole
-       * Jacobian: entry k is the element Jacobian's nonzero entry[k] */
+      /* the Jacobian's entries in the mode rows alone (a node's 2 slider rows of 25): entry k is the element
+       * Jacobian's nonzero rows_jac_entries[k] */
       const ftcas_kernel* kk = &m->kernels[a->kernel];
-      const int by_rows = kk->rows_jac != 0;
-      const int nent = by_rows ? kk->nrows_jac : a->nnz_jac;
-      if (call(s, a, e, by_rows ? K_ROWS_JAC : K_EVAL, s->modes, t, c, by_rows ? s->jloc : s->rloc,
-               by_rows ? NULL : s->jloc))
+      if (call(s, a, e, K_ROWS_JAC, s->modes, t, c, s->jloc, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", kk->name, a->name, e);
       const int* xm = a->xmap + (size_t)e * n;
       const int* jp = a->jac_pos + (size_t)e * a->nnz_jac;
@@ -525,8 +532,8 @@ static int fix_rows_build(ftcas_instance* s, const double* x, const double* v, c
         const int g = xm[a->fix_rows[j]], lo = m->jac_rowptr[g], len = m->jac_rowptr[g + 1] - lo;
         double* val = s->fix_val + nval;
         for (int p = 0; p < len; ++p) val[p] = 0.0;
-        for (int k = 0; k < nent; ++k) {
-          const int pos = jp[by_rows ? kk->rows_jac_entries[k] : k];
+        for (int k = 0; k < kk->nrows_jac; ++k) {
+          const int pos = jp[kk->rows_jac_entries[k]];
           if (pos >= lo && pos < lo + len) val[pos - lo] += s->jloc[k];
         }
         for (int k = m->mass_rowptr[g]; k < m->mass_rowptr[g + 1]; ++k) val[m->mass_to_jac[k] - lo] += c_cap * s->mass[k];
@@ -611,6 +618,12 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
       }
     }
   }
+  for (int ia = 0; ia < m->narrays; ++ia)
+    if (m->arrays[ia].nfix_rows > 0 && !m->kernels[m->arrays[ia].kernel].rows_jac) {
+      if (err) snprintf(err, errlen, "array %s has fix rows but its kernel %s no rows_jac function",
+                        m->arrays[ia].name, m->kernels[m->arrays[ia].kernel].name);
+      return NULL;
+    }
   ftcas_instance* s = (ftcas_instance*)calloc(1, sizeof(ftcas_instance));
   if (!s) {
     if (err) snprintf(err, errlen, "out of memory");
@@ -1344,10 +1357,10 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     for (int e = 0; e < a->count; ++e) {
       if (heads && heads[e]) gb.valid = 0;
       if (hint && hint[e]) {
-        double act = gb.value;        /* the group's bound where known (see screen) */
+        double act;
         if (final_act) {              /* looked at where the step ended */
           act = active_by_mode(kk, a, s->modes, e) ? 1.0 : final_act[e];
-        } else if (!(gb.valid && gb.value <= 0.0 && !active_by_mode(kk, a, s->modes, e))) {
+        } else {
           const int st = screened_activity(s, a, kk, e, heads ? &gb : NULL, s->x, s->v, s->acc, s->modes, s->t,
                                            NULL, &act);
           if (st) return st;

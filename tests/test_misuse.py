@@ -59,7 +59,8 @@ def test_rim_flange_bound_proves_a_whole_flange_off_the_road():
     flange (RimRoadContact's group bound): B <= 0 leaves all 72 points of that flange off the road, so a rolling
     tire's check is two calls a step instead of 144. Checked against every point's own penetration for 2000
     rim poses: any spin angle, camber up to 30 deg, toe up to 10 deg, the rim centre from 5 cm below the
-    flange radius to 15 cm above it, over and beside the cleat; and the bound proves the flanges of a tire
+    flange radius to 15 cm above it, over, beside and away from the cleat (where the bound takes the ground
+    plane as the road's top, RimFrame.road_top); and the bound proves the flanges of a tire
     rolling at its loaded radius clear."""
     from ftcas.road import Cleat
 
@@ -80,7 +81,7 @@ def test_rim_flange_bound_proves_a_whole_flange_off_the_road():
     for trial in range(2000):
         rot = rim_rotation(rng.uniform(-0.17, 0.17), rng.uniform(-0.52, 0.52), rng.uniform(0, 2 * math.pi))
         u = flat.input_defaults[lay.umap].copy()
-        values = {"rim_pos_x": rng.uniform(-0.3, 0.3), "rim_pos_z": radius + rng.uniform(-0.05, 0.15)}
+        values = {"rim_pos_x": rng.uniform(-0.6, 0.6), "rim_pos_z": radius + rng.uniform(-0.05, 0.15)}
         values.update({f"rim_rot_{i + 1}{j + 1}": rot[i, j] for i in range(3) for j in range(3)})
         for key, value in values.items():
             u[names.index(key)] = value
@@ -108,7 +109,7 @@ def test_side_wall_bound_proves_a_node_s_wall_off_the_road():
     """On a road that declares its highest point (a 10 mm cleat), the side-wall contact points of one node (its two
     points on each wall, next to each other in the array) declare one bound: B <= 0 leaves both off the road.
     Checked against every point's own penetration for 1500 random rim poses (camber to 30 deg, toe to 10 deg, any
-    spin, the rim centre 0.15-0.32 m above the road) and belt states (radial deflection to 5 cm, lateral to 2 cm,
+    spin, the rim centre 0.15-0.32 m above the road, over, beside and away from the cleat) and belt states (radial deflection to 5 cm, lateral to 2 cm,
     torsion to 0.15 rad, bending to 1 cm); and in the tire rolling at its loaded radius the bound proves all but
     the walls next to the contact patch clear (the end-of-step check and the outputs: a call per node)."""
     from ftcas.road import Cleat
@@ -128,7 +129,7 @@ def test_side_wall_bound_proves_a_node_s_wall_off_the_road():
         for trial in range(750):
             rot = rim_rotation(rng.uniform(-0.17, 0.17), rng.uniform(-0.52, 0.52), rng.uniform(0, 2 * math.pi))
             u = flat.input_defaults[lay.umap].copy()
-            values = {"rim_pos_x": rng.uniform(-0.3, 0.3), "rim_pos_z": rng.uniform(0.15, 0.32)}
+            values = {"rim_pos_x": rng.uniform(-0.6, 0.6), "rim_pos_z": rng.uniform(0.15, 0.32)}
             values.update({f"rim_rot_{i + 1}{j + 1}": rot[i, j] for i in range(3) for j in range(3)})
             for key, value in values.items():
                 u[names.index(key)] = value

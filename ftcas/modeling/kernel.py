@@ -78,7 +78,7 @@ class Kernel:
     rates_read: int = 3               # what any of its functions reads: 1 velocities, 2 accelerations (bits)
     # first-order state rows whose step Jacobian depends on the element's modes (a friction slider's row: stick
     # or slide), and the modes it depends on: the step corrects these rows' Newton corrections while its kept
-    # LU factors are of other modes (codegen/ftcas_step.c, fix_mode_rows)
+    # LU factors are of other modes (codegen/ftcas_step.c, fix_rows_build)
     mode_rows: tuple[int, ...] = ()
     jac_modes: tuple[int, ...] = ()
     # the step Jacobian's entries in those rows alone (indices into eval's J nonzeros) and the function that
@@ -375,7 +375,7 @@ class FusedMember:
     """One array's place in a fused kernel: where its local unknowns, inputs and parameters sit in the
     fused kernel's (slots into [q; z; w], indices into u and p), and whether the fused kernel reads its
     modes (one member at most), and whether its outputs are among the fused kernel's (``outputs``: the arrays
-    that feed global outputs, such as the hub wrench, so that a step's outputs make one call per element too)."""
+    that feed the system's step outputs, such as the hub wrench, so that those make one call per element too)."""
     kernel: Kernel
     slots: tuple[int, ...]
     inputs: tuple[int, ...]

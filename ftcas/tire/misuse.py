@@ -50,12 +50,12 @@ def road_point_contact(e, road, point, velocity, stiffness, progressivity, frict
     return f_n * normal + f_t, f_n, pen
 
 
-def bound_by_road_top(e, road, lowest) -> None:
-    """Declare the group bound of points lying no lower than ``lowest()`` (a global height): none of them
-    touches a road whose highest point is below that. Roads without a declared highest point get none."""
-    top = road.max_height()
-    if top is not None:
-        e.group_bound(top - lowest())
+def bound_by_road_top(e, road, rim, lowest, extent) -> None:
+    """Declare the group bound of points lying no lower than ``lowest()`` (a global height) and no further
+    than ``extent()`` from the rim centre: none of them touches a road whose top there (RimFrame.road_top) is
+    below that. Roads without a declared highest point get none."""
+    if road.max_height() is not None:
+        e.group_bound(rim.road_top(road, extent()) - lowest())
 
 
 def rim_takes(e, rim, force, lever):
@@ -89,8 +89,9 @@ class RimRoadContact(Component):
         e.active_when(pen, margin=0.03, vanishing="all")
         # all points of a flange at once (the same radius and y, any angle): their lowest is the rim centre less
         # radius |((R e_x)_z, (R e_z)_z)| (e_r = cos e_x - sin e_z) and |y| |(R e_y)_z|
-        bound_by_road_top(e, road, lambda: rim.position[2] - radius * ca.norm_2(
-            ca.vertcat(rim.vertical([1, 0, 0]), rim.vertical([0, 0, 1]))) - ca.fabs(y) * ca.fabs(rim.vertical([0, 1, 0])))
+        bound_by_road_top(e, road, rim, lambda: rim.position[2] - radius * ca.norm_2(
+            ca.vertcat(rim.vertical([1, 0, 0]), rim.vertical([0, 0, 1]))) - ca.fabs(y) * ca.fabs(rim.vertical([0, 1, 0])),
+            lambda: ca.sqrt(radius ** 2 + y ** 2))
         rim_takes(e, rim, force, r)
         e.output("contact_force", f_n)
 
@@ -137,9 +138,11 @@ class SidewallContact(BeltComponent):
         e.active_when(pen, margin=0.03, vanishing="all")
         # the points of one node's wall at once (any s: add_misuse_contact lays them out node by node): each lies
         # on the chord from flange to belt edge, bulged by at most the bulge across, so none is lower than the
-        # chord's lower end less bulge |(R e_y)_z|
-        bound_by_road_top(e, road, lambda: rim.position[2] + ca.fmin(rim.vertical(r_flange), rim.vertical(r_edge))
-                          - bulge * ca.fabs(rim.vertical(e_y)))
+        # chord's lower end less bulge |(R e_y)_z|, and none further from the rim centre than the chord's further
+        # end and the bulge
+        bound_by_road_top(e, road, rim, lambda: rim.position[2] + ca.fmin(rim.vertical(r_flange), rim.vertical(r_edge))
+                          - bulge * ca.fabs(rim.vertical(e_y)),
+                          lambda: ca.fmax(ca.norm_2(r_flange), ca.norm_2(r_edge)) + bulge)
         f_rim = rim.to_rim(force)
         e.apply(node, ca.mtimes(ca.jacobian(r, q).T, f_rim))
         # the flange end of the wall is the rim's: it takes the share (1 - s) at the flange point

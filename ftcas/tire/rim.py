@@ -49,6 +49,13 @@ class RimFrame:
         activity bounds of road contacts need."""
         return ca.mtimes(self.rotation[2, :], ca.DM(vec) if isinstance(vec, (list, tuple)) else vec)
 
+    def road_top(self, road, extent):
+        """The road's top (Road.top_near) over the points no further than ``extent`` from the rim centre (a
+        length in the rim frame): their global x and y lie within the rotation's first and second row's
+        length times it of the centre's. None where the road declares no top."""
+        return road.top_near(self.position[0], self.position[1], ca.norm_2(self.rotation[0, :]) * extent,
+                             ca.norm_2(self.rotation[1, :]) * extent)
+
 
 def rim_frame(e, free: bool = False) -> RimFrame:
     """Declare the rim-motion inputs on element builder ``e`` and return the rim frame.

@@ -187,13 +187,10 @@ class TreadBlock(BeltComponent):
         section_axes = row * (y_max * beta + drop_max + height_max + bends) + (y_max + drop_max * beta) * lateral_z
         lowest = (rim.position[2] + crown - row * largest(0) - largest(1) * lateral_z
                   - ca.fmin(any_direction, section_axes))
-        # the road's top within the tips' reach from the rim centre: a tip is the rim centre plus the rotation of
-        # the crown point (radius + w) e_r + u e_t + v e_y (no longer than radius + |w| + |u| + |v|) and its
-        # offsets, whose global x and y are at most the rotation's first and second row's length times that
+        # the road's top within the tips' reach from the rim centre: a tip is the crown point (radius + w) e_r +
+        # u e_t + v e_y (no longer than radius + |w| + |u| + |v|) plus its offsets
         extent = radius + ca.fmax(ca.fabs(w_low), ca.fabs(w_high)) + largest(0) + largest(1) + reach + bends
-        top = road.top_near(rim.position[0], rim.position[1], ca.norm_2(rim.rotation[0, :]) * extent,
-                            ca.norm_2(rim.rotation[1, :]) * extent)
-        return top - lowest
+        return rim.road_top(road, extent) - lowest
 
     def _apply_road_force(self, e, g: dict, f_n, f_tip):
         """Road on block: normal push, and the tip's pull back along the road. The block is a lever
