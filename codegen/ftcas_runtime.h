@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 10
+#define FTCAS_ABI_VERSION 11
 
 /* status codes */
 #define FTCAS_OK 0
@@ -86,6 +86,7 @@ typedef struct {
   const int* fix_rows;     /* nfix_rows local row indices */
   int nfix_modes;
   const int* fix_modes;    /* nfix_modes indices into the element's modes */
+  int sym_shift;           /* elements one step of the model's cyclic symmetry moves it by (0: stays) */
 } ftcas_array;
 
 /* ground memory (soft soil, ftcas/road/soil.py): the largest sinkage z_max (m) the soil of each cell of
@@ -142,6 +143,15 @@ typedef struct {
   const int* gout_ptr;            /* ngout + 1 */
   const int* gout_idx;
   const ftcas_soil_model* soil;   /* ground memory, or NULL: none */
+  /* a cyclic symmetry (a tire ring): the model looks the same after its phase atan2(y, x) grows by 2 pi /
+   * sym_period with each unknown i in the place of sym_perm[i] (array elements e -> e + sym_shift); y and x
+   * are linear in the inputs, sym_phase = y's nu coefficients and constant, then x's. Kept LU factors then
+   * serve for at most newton_cyclic_reuse_steps steps, solved in the numbering of the phase they were made
+   * at. sym_period 0: none (or newton_cyclic_reuse_steps 0: unused) */
+  int sym_period;
+  const int* sym_perm;
+  const double* sym_phase;
+  int newton_cyclic_reuse_steps;
 } ftcas_model;
 
 typedef struct ftcas_instance ftcas_instance;

@@ -64,6 +64,14 @@ struct ftcas_instance {
   int* fix_row;
   int* fix_start;
   double* fix_val;
+  /* the cyclic symmetry (ftcas_model.sym_period): kept factors are of the model at phase sym_phase_f; the
+   * step at phase sym_phase_now solves with them in the numbering sym_pi = sym_perm^sym_p (sym_inv: the
+   * inverse of sym_perm) */
+  int sym_on, sym_p;
+  int* sym_pi;
+  int* sym_inv;
+  double* sym_work;
+  double sym_phase_f, sym_phase_now;
   double* soil;                       /* ground memory: soil->nx * soil->ny cells of z_max, or NULL */
   double* soil_cells_buf;             /* the cells of the largest footprint (the median's work) */
   ftcas_stats stats;
@@ -102,6 +110,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
   free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->group_head); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
+  free(s->sym_pi); free(s->sym_inv); free(s->sym_work);
   free(s->fix_off); free(s->fix_modes_at); free(s->fix_row); free(s->fix_start); free(s->fix_val);
   free(s);
 }
@@ -514,7 +523,9 @@ static int fix_rows_build(ftcas_instance* s, const double* x, const double* v, c
     for (int e = 0; e < a->count; ++e) {
       const double* md = s->modes + a->mode_off + (size_t)e * a->nmode;
       int same = 1;
-      for (int j = 0; j < a->nfix_modes && same; ++j) same = md[a->fix_modes[j]] == at[(size_t)e * a->nfix_modes + j];
+      /* shifted factors: element e's rows are those the factors had for its image e + p shift */
+      const int ef = s->sym_p ? (int)((e + (long)s->sym_p * a->sym_shift) % a->count) : e;
+      for (int j = 0; j < a->nfix_modes && same; ++j) same = md[a->fix_modes[j]] == at[(size_t)ef * a->nfix_modes + j];
       if (same) continue;
       if (!inputs) {
         gather_inputs(s, a, u);
@@ -581,12 +592,65 @@ static int factor(ftcas_instance* s, double t) {
   }
   fix_rows_snapshot(s);
   s->lu_age = 0;
+  if (s->sym_on) {
+    s->sym_phase_f = s->sym_phase_now;
+    if (s->sym_p)
+      for (int i = 0; i < m->nx; ++i) s->sym_pi[i] = i;
+    s->sym_p = 0;
+  }
   return FTCAS_OK;
+}
+
+/* the phase of the cyclic symmetry at inputs u: atan2 of its two linear forms */
+static double sym_phase(const ftcas_model* m, const double* u) {
+  const int nu = m->nu;
+  const double* c = m->sym_phase;
+  double y = c[nu], x = c[2 * nu + 1];
+  for (int j = 0; j < nu; ++j) {
+    y += c[j] * u[j];
+    x += c[nu + 1 + j] * u[j];
+  }
+  return atan2(y, x);
+}
+
+/* Kept factors for a step at another phase: the model there is the factors' one with every unknown i in the
+ * place of perm^p(i), p = -(phase steps since the factorisation), so J_now[i][j] ~ J_f[pi(i)][pi(j)] and the
+ * step solves J_f y = b' with b'[pi(i)] = b[i], dx[j] = y[pi(j)] (solve). pi is moved one power at a time,
+ * the shorter way round. A tire: its patch moves on by a segment every 8 steps (rt), and the factors serve
+ * as if made where it is now (to half a segment) */
+static void sym_follow(ftcas_instance* s) {
+  const ftcas_model* m = s->m;
+  const int n = m->sym_period, nx = m->nx;
+  const double two_pi = 6.283185307179586;
+  double d = s->sym_phase_now - s->sym_phase_f;
+  if (!isfinite(d)) return;           /* a NaN input: the step's residual reports it */
+  d -= two_pi * floor(d / two_pi + 0.5);        /* into [-pi, pi) */
+  int p = -(int)lround(d * n / two_pi);
+  p = ((p % n) + n) % n;
+  int up = ((p - s->sym_p) % n + n) % n;
+  int* restrict pi = s->sym_pi;
+  if (up <= n - up) {
+    for (; up > 0; --up)
+      for (int i = 0; i < nx; ++i) pi[i] = m->sym_perm[pi[i]];
+  } else {
+    for (int down = n - up; down > 0; --down)
+      for (int i = 0; i < nx; ++i) pi[i] = s->sym_inv[pi[i]];
+  }
+  s->sym_p = p;
 }
 
 /* dx = -J^-1 r with the factors in hand */
 static void solve(ftcas_instance* s) {
-  for (int i = 0; i < s->m->nx; ++i) s->dx[i] = -s->r[i];
+  const int nx = s->m->nx;
+  if (s->sym_p) {                     /* factors of another phase (sym_follow) */
+    const int* restrict pi = s->sym_pi;
+    double* restrict w = s->sym_work;
+    for (int i = 0; i < nx; ++i) w[pi[i]] = -s->r[i];
+    ftcas_lu_solve_planned(&s->m->lu, s->lu_plan, s->lu, s->lu_inv_pivot, w, s->lu_work);
+    for (int i = 0; i < nx; ++i) s->dx[i] = w[pi[i]];
+    return;
+  }
+  for (int i = 0; i < nx; ++i) s->dx[i] = -s->r[i];
   ftcas_lu_solve_planned(&s->m->lu, s->lu_plan, s->lu, s->lu_inv_pivot, s->dx, s->lu_work);
 }
 
@@ -652,6 +716,24 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     }
   }
   s->mass = dalloc(m->mass_nnz, &ok);
+  if (m->sym_period > 1 && m->newton_cyclic_reuse_steps > 0 && m->sym_perm && m->sym_phase) {
+    s->sym_on = 1;
+    s->sym_pi = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
+    s->sym_inv = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
+    s->sym_work = dalloc(nx, &ok);
+    if (!s->sym_pi || !s->sym_inv) ok = 0;
+    for (int i = 0; ok && i < nx; ++i) s->sym_inv[i] = -1;
+    for (int i = 0; ok && i < nx; ++i) {
+      const int j = m->sym_perm[i];
+      if (j < 0 || j >= nx || s->sym_inv[j] >= 0) {
+        if (err) snprintf(err, errlen, "model data: the cyclic symmetry's sym_perm is no permutation of the %d unknowns (entry %d)", nx, i);
+        ftcas_free(s);
+        return NULL;
+      }
+      s->sym_inv[j] = i;
+      s->sym_pi[i] = i;
+    }
+  }
   int mx = 1, mj = 1, mu = 1, my = 1, mm = 1, mmode = 1;
   int sa = 10, sr = 2, si = 0, sw = 0;
   for (int ia = 0; ia < m->narrays; ++ia) {
@@ -1199,7 +1281,14 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
    * so the steps on old factors need more iterations the older they are, and more refactorisations
    * mid-step, than a fresh start at a fixed age costs (the benchmark's rt set at 1e-5: 3.04 iterations and
    * 0.23 factorisations a step at 4 steps, 3.41 and 0.31 without a limit). */
-  const int stale = m->newton_reuse && s->lu_h == h && s->lu_age <= m->newton_reuse_steps;
+  int stale = m->newton_reuse && s->lu_h == h;
+  if (s->sym_on) {
+    s->sym_phase_now = sym_phase(m, u_next);
+    stale = stale && s->lu_age <= m->newton_cyclic_reuse_steps;
+    if (stale) sym_follow(s);
+  } else {
+    stale = stale && s->lu_age <= m->newton_reuse_steps;
+  }
   int fresh = !stale;
   s->fix_built = 0;                   /* the rows to fix: at the first iteration on the kept factors */
   double prev_err = INFINITY;

@@ -80,11 +80,11 @@ def model_data_source(flat: FlatModel) -> str:
         fix_rows, fix_modes = flat.fix_rows(lay)
         out += [_ints(f"{p}_fix_rows", fix_rows), _ints(f"{p}_fix_modes", fix_modes)]
         arrays.append("  {\"%s\", %d, %d, %d, %d, %d, %d, %d, %d, %d, %d, %d, %s_xmap, %s_umap, %d, %d, %s_params, "
-                      "%s_jac_pos, %s_mass_pos, %d, %d, %d, %s_fix_rows, %d, %s_fix_modes}" % (
+                      "%s_jac_pos, %s_mass_pos, %d, %d, %d, %s_fix_rows, %d, %s_fix_modes, %d}" % (
                           lay.name, lay.kernel_index, lay.count, k.nq, k.nz, k.nw, len(k.mode_names),
                           len(k.input_names), params.shape[1], len(k.output_names), lay.jac_pos.shape[1],
                           lay.mass_pos.shape[1], p, p, lay.mode_off, lay.y_off, p, p, p, lay.role, lay.y_from,
-                          len(fix_rows), p, len(fix_modes), p))
+                          len(fix_rows), p, len(fix_modes), p, lay.sym_shift))
     lu = flat.lu
     out += [_ints("jac_rowptr", flat.jac_rowptr), _ints("jac_colind", flat.jac_colind),
             _ints("mass_rowptr", flat.mass_rowptr), _ints("mass_colind", flat.mass_colind),
@@ -98,6 +98,9 @@ def model_data_source(flat: FlatModel) -> str:
             _ints("gout_ptr", flat.gout_ptr), _ints("gout_idx", flat.gout_idx), ""]
     out.append(f"static const ftcas_array arrays[{max(len(arrays), 1)}] = {{\n" + ",\n".join(arrays) + "\n};")
     out += _ground_memory(flat.ground_memory)
+    sym = flat.symmetry
+    if sym is not None:
+        out += [_ints("sym_perm", sym.perm), _doubles("sym_phase", sym.phase.ravel())]
     s, nt = flat.scheme, flat.newton
     out.append(f"""
 static ftcas_model model = {{
@@ -110,7 +113,8 @@ static ftcas_model model = {{
   {nt.tol!r}, {nt.rtol!r}, {nt.pivot_tol!r}, {nt.max_iter}, {nt.max_halvings}, {int(nt.reuse_factors)}, {int(nt.reuse_steps)}, {int(nt.fix_switched_rows)},
   nominal, var_names, input_names,
   {len(flat.global_output_names)}, gout_ptr, gout_idx,
-  {"&soil" if flat.ground_memory is not None else "0"}
+  {"&soil" if flat.ground_memory is not None else "0"},
+  {sym.period if sym else 0}, {"sym_perm" if sym else "0"}, {"sym_phase" if sym else "0"}, {int(nt.cyclic_reuse_steps) if sym else 0}
 }};
 
 static const ftcas_model_meta meta = {{"{flat.name}", x_start, mode_start, input_defaults, input_names, output_names}};

@@ -73,6 +73,12 @@ def summary(flat) -> dict:
                    "outputs_of": [flat.arrays[i].name for i in lay.members
                                   if flat.arrays[i].y_from == len(flat.arrays) + j]}
                   for j, lay in enumerate(flat.fused)],
+        # the cyclic symmetry the compiled step keeps its LU factors by (System.cyclic_symmetry), or why a
+        # declared one was left out
+        "cyclic_symmetry": None if flat.symmetry is None else {
+            "period": flat.symmetry.period,
+            "shifts": {lay.name: lay.sym_shift for lay in flat.arrays if lay.sym_shift}},
+        "cyclic_symmetry_note": flat.symmetry_note,
     }
 
 
@@ -92,6 +98,14 @@ def run(args: argparse.Namespace) -> int:
     else:
         print_tables(info)
     return 0
+
+
+def _symmetry_text(info: dict) -> str:
+    sym = info["cyclic_symmetry"]
+    if sym is None:
+        return f"none ({info['cyclic_symmetry_note']})" if info["cyclic_symmetry_note"] else "none"
+    shifts = ", ".join(f"{name} +{shift}" for name, shift in sym["shifts"].items())
+    return f"period {sym['period']} (elements per step: {shifts})"
 
 
 def print_tables(info: dict) -> None:
@@ -131,6 +145,7 @@ def print_tables(info: dict) -> None:
             f"{f['name']} ({f['unknowns']} unknowns, {f['jacobian_entries']} Jacobian entries"
             + (f"; outputs of {', '.join(f['outputs_of'])}" if f["outputs_of"] else "") + ")"
             for f in info["fused"]) or "-"),
+        ("cyclic symmetry", _symmetry_text(info)),
         ("Jacobian size", f"{info['jacobian_size']} x {info['jacobian_size']}"),
         ("Jacobian non-zeros", info["jacobian_nnz"]),
         ("Jacobian density", f"{info['jacobian_density']:.4g}"),

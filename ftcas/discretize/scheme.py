@@ -110,7 +110,13 @@ class NewtonOptions:
     the factorisation take their corrections from their own present rows (Kernel.mode_rows): the kept
     factors' rows of them are of the other mode, and the sliders would converge slowest of all unknowns
     (the benchmark's rt set at 1e-5: 3.04 instead of 2.97 Newton iterations a step but 0.23 instead of 0.31
-    factorisations, and the hub forces within 0.48 N of the 1e-12 roll instead of 4 N)."""
+    factorisations, and the hub forces within 0.48 N of the 1e-12 roll instead of 4 N).
+    ``cyclic_reuse_steps``: in a model with a cyclic symmetry (System.cyclic_symmetry: a tire on a driven rim)
+    kept factors serve up to this many steps instead of ``reuse_steps``: a step at another phase solves with them
+    in the shifted numbering, as if they had been made with the contact patch where it is now (to half a
+    segment), so their age no longer costs iterations; the contraction test still refactors where they stop
+    serving (the cleat, a changed operating condition). 0: the symmetry is not used (the benchmark's rt set:
+    0.04 instead of 0.23 factorisations a step for 3.05 instead of 3.04 Newton iterations)."""
     tol: float = 1e-10
     rtol: float = 1e-10
     max_iter: int = 12
@@ -119,7 +125,11 @@ class NewtonOptions:
     reuse_factors: bool = True
     reuse_steps: int = 4
     fix_switched_rows: bool = True
+    cyclic_reuse_steps: int = 1000
 
     def __post_init__(self):
+        c = self.cyclic_reuse_steps
+        if isinstance(c, bool) or not isinstance(c, int) or c < 0:
+            raise ModelError(f"NewtonOptions.cyclic_reuse_steps must be a whole number >= 0, got {c!r}")
         if isinstance(self.reuse_steps, bool) or not isinstance(self.reuse_steps, int) or self.reuse_steps < 0:
             raise ModelError(f"NewtonOptions.reuse_steps must be a whole number >= 0, got {self.reuse_steps!r}")

@@ -46,6 +46,8 @@ class ArrayLayout:
     members: tuple[int, ...] = ()   # a fused array's members (indices into FlatModel.arrays)
     # a member's outputs computed by its fused array (index into FlatModel.c_arrays), -1: by its own kernel
     y_from: int = -1
+    # elements one step of the system's cyclic symmetry moves (element e onto e + sym_shift), 0: left as it is
+    sym_shift: int = 0
 
 
 @dataclass
@@ -74,6 +76,20 @@ class GroundMemory:
     ny: int
     rebound: float            # elastic fraction of z_max (the rut left is (1 - rebound) z_max)
     arrays: list[GroundMemoryArray]
+
+
+@dataclass
+class FlatSymmetry:
+    """A flattened :class:`~ftcas.modeling.system.CyclicSymmetry`: the unknowns' permutation of one step and
+    the phase's linear forms over the inputs."""
+    period: int
+    perm: np.ndarray          # nx: perm[i] is the unknown i's image (of element e + shift)
+    phase: np.ndarray         # 2 x (nu + 1): y's then x's coefficients, each with the constant last
+
+    def phase_of(self, u) -> float:
+        """The phase angle atan2(y, x) at inputs ``u``."""
+        y, x = self.phase @ np.append(np.asarray(u, dtype=float), 1.0)
+        return float(np.arctan2(y, x))
 
 
 @dataclass
@@ -109,6 +125,10 @@ class FlatModel:
     #: arrays that assemble several declared arrays' residuals and Jacobians in one kernel call per element
     #: (flatten's ``fuse``): the compiled step's, after ``arrays``; the symbolic view does without them
     fused: list[ArrayLayout] = field(default_factory=list)
+    #: the system's cyclic symmetry, or None (System.cyclic_symmetry)
+    symmetry: FlatSymmetry | None = None
+    #: why a symmetry declared not required was left out ("" if none was)
+    symmetry_note: str = ""
 
     @property
     def c_arrays(self) -> list[ArrayLayout]:
@@ -495,7 +515,20 @@ def flatten(system: System, scheme: Scheme | None = None, newton: NewtonOptions 
 
     feeding = {aname for go in system.global_outputs.values() if go.name in system.step_outputs
                for aname, _, _ in go.terms}
+    symmetry = _cyclic_permutation(system, layouts, owned_index, nx, input_names)
     fused = _fused_arrays(layouts, var_kinds, input_names, all_jac, nx, len(kernels), feeding) if fuse else []
+    symmetry_note = ""
+    if symmetry is not None:
+        for lay in fused:
+            lay.sym_shift = layouts[lay.members[0]].sym_shift
+        try:
+            _check_symmetry(system.name, layouts + fused, symmetry.perm, var_names)
+        except ModelError as exc:
+            if system.symmetry.required:
+                raise
+            symmetry, symmetry_note = None, str(exc)
+            for lay in layouts + fused:
+                lay.sym_shift = 0
     i32 = lambda a: np.ascontiguousarray(a, dtype=np.int32)  # noqa: E731
     for lay in layouts + fused:
         lay.xmap, lay.umap = i32(lay.xmap), i32(lay.umap)
@@ -510,8 +543,50 @@ def flatten(system: System, scheme: Scheme | None = None, newton: NewtonOptions 
         global_output_names=gout_names, gout_ptr=i32(gptr), gout_idx=i32(gidx),
         jac_rowptr=i32(jac_rowptr), jac_colind=i32(all_jac % nx),
         mass_rowptr=i32(mass_rowptr), mass_colind=i32(all_mass % nx),
-        mass_to_jac=i32(np.searchsorted(all_jac, all_mass)), system=system, fused=fused,
+        mass_to_jac=i32(np.searchsorted(all_jac, all_mass)), system=system, fused=fused, symmetry=symmetry,
+        symmetry_note=symmetry_note,
     )
+
+
+def _cyclic_permutation(system: System, layouts: list[ArrayLayout], owned_index: dict[str, np.ndarray], nx: int,
+                        input_names: list[str]) -> FlatSymmetry | None:
+    """The unknowns' permutation of one step of the system's cyclic symmetry: each unknown an array in its
+    shifts owns goes to the same unknown of element e + shift, all others stay; and the phase's forms."""
+    sym = system.symmetry
+    if sym is None:
+        return None
+    perm = np.arange(nx)
+    for lay in layouts:
+        lay.sym_shift = int(sym.shifts.get(lay.name, 0))
+        own = owned_index[lay.name]
+        if lay.sym_shift and own.size:
+            perm[own] = np.roll(own, -lay.sym_shift, axis=0)
+    phase = np.zeros((2, len(input_names) + 1))
+    for row, form in enumerate((sym.phase_y, sym.phase_x)):
+        for name, coef in form.items():
+            if name and name not in input_names:
+                raise ModelError(f"{system.name}: the cyclic symmetry's phase reads {name!r}, which is no input "
+                                 f"of the system (inputs: {', '.join(input_names)})")
+            phase[row, input_names.index(name) if name else -1] += float(coef)
+    if not phase[:, :-1].any():
+        raise ModelError(f"{system.name}: the cyclic symmetry's phase depends on no input")
+    return FlatSymmetry(sym.period, np.ascontiguousarray(perm, dtype=np.int32), phase)
+
+
+def _check_symmetry(name: str, layouts: list[ArrayLayout], perm: np.ndarray, var_names: list[str]) -> None:
+    """Every element's unknowns carried by ``perm`` onto those of its image, else the first that is not."""
+    for lay in layouts:
+        image = np.where(lay.xmap >= 0, perm[np.maximum(lay.xmap, 0)], lay.xmap)
+        target = np.roll(lay.xmap, -lay.sym_shift, axis=0)
+        bad = np.argwhere(image != target)
+        if len(bad):
+            e, j = (int(v) for v in bad[0])
+            e2 = (e + lay.sym_shift) % lay.count
+            got = var_names[image[e, j]] if image[e, j] >= 0 else "ground"
+            want = var_names[target[e, j]] if target[e, j] >= 0 else "ground"
+            raise ModelError(f"{name}: the cyclic symmetry does not carry {lay.name}[{e}] onto {lay.name}[{e2}]: "
+                             f"its local unknown {j} goes to {got}, but {lay.name}[{e2}]'s is {want} (list the "
+                             f"array in shifts with its elements per step, or leave the symmetry out)")
 
 
 #: the most local unknowns a fused kernel takes (a belt node with its two neighbours and the side walls'

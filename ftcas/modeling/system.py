@@ -116,6 +116,22 @@ class GlobalOutput:
 
 
 @dataclass
+class CyclicSymmetry:
+    """The system looks the same after its phase angle grows by 2 pi / period, with element e of each array
+    in ``shifts`` in the place of element e + shift (mod count) and every other array left as it is (a tire
+    ring rolled on by one segment: the contact patch one node further). The phase is atan2(y, x) of two
+    linear forms of the inputs, ``phase_y`` and ``phase_x`` ({input name: coefficient}, "" the constant).
+    The compiled step keeps its LU factors while the phase moves on by solving with them in the shifted
+    numbering (NewtonOptions.cyclic_reuse). Element values may differ (imperfections): only the step's cost
+    depends on how alike they are."""
+    period: int
+    shifts: dict[str, int]
+    phase_y: dict[str, float]
+    phase_x: dict[str, float]
+    required: bool = True     # False: flatten leaves a symmetry its arrays do not have out (FlatModel.symmetry_note)
+
+
+@dataclass
 class System:
     name: str
     arrays: dict[str, ElementArray] = field(default_factory=dict)
@@ -124,6 +140,7 @@ class System:
     # global outputs a coupled host reads after every step (a tire's hub wrench): the compiled step computes
     # the outputs of the elements that feed them with the fewest kernel calls (flat._fused_arrays)
     step_outputs: set[str] = field(default_factory=set)
+    symmetry: CyclicSymmetry | None = None
     _kernels: dict[tuple, Kernel] = field(default_factory=dict)
 
     def add(self, name: str, component: Component, count: int = 1, **params) -> ElementArray:
@@ -172,6 +189,21 @@ class System:
         go.terms.append((array.name, output, idx))
         if every_step:
             self.step_outputs.add(name)
+
+    def cyclic_symmetry(self, period: int, shifts: dict[str, int], phase_y: dict[str, float],
+                        phase_x: dict[str, float], required: bool = True) -> None:
+        """Declare a :class:`CyclicSymmetry` (flatten checks that it carries every element's unknowns onto
+        those of its image: an error where it does not, or with ``required`` False the symmetry left out)."""
+        if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or period < 2:
+            raise ModelError(f"{self.name}: cyclic symmetry period must be an integer >= 2, got {period!r}")
+        for name, shift in shifts.items():
+            arr = self.arrays.get(name)
+            if arr is None:
+                raise ModelError(f"{self.name}: cyclic symmetry names no element array {name!r}")
+            if arr.count != shift * period:
+                raise ModelError(f"{self.name}: cyclic symmetry: {name} has {arr.count} elements, not "
+                                 f"{shift} per period step x {period}")
+        self.symmetry = CyclicSymmetry(int(period), dict(shifts), dict(phase_y), dict(phase_x), required)
 
     def flatten(self, **options):
         from .flat import flatten

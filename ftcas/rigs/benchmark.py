@@ -19,7 +19,9 @@ from .rolling import RollingCase, trajectory
 # reuse_steps (NewtonOptions): how many steps LU factors serve after the one they were made in, the cheapest for
 # each set (twelfth session, from one pressed state at 1e-5: rt 3 / 4 / 6 -> 2.95 / 2.97 / 3.13 Newton iterations
 # and 0.33 / 0.31 / 0.33 factorisations a step, standard 4 / 5 / 7 -> 2.81 / 2.85 / 3.13 and 0.20 / 0.17 / 0.18;
-# the library's default is 4)
+# the library's default is 4). Since the fourteenth session the tire's ring symmetry keeps factors far longer
+# (NewtonOptions.cyclic_reuse_steps, 1000: rt 4 / 8 / 16 / 32 / 1000 -> 0.22 / 0.14 / 0.09 / 0.06 / 0.04
+# factorisations a step at 3.00-3.05 iterations), and reuse_steps serves models without one
 CONFIGS = {
     "standard": {"segments": 80, "shapes": 7, "blocks": 40, "strips": 8, "h": 2e-4, "reuse_steps": 5},
     "rt": {"segments": 60, "shapes": 3, "blocks": 15, "strips": 5, "h": 2.5e-4, "reuse_steps": 4},

@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 10
+ABI_VERSION = 11
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -47,7 +47,8 @@ class ArrayStruct(C.Structure):
                 ("nw", C.c_int), ("nmode", C.c_int), ("nu", C.c_int), ("np", C.c_int), ("ny", C.c_int),
                 ("nnz_jac", C.c_int), ("nnz_mass", C.c_int), ("xmap", _i), ("umap", _i), ("mode_off", C.c_int),
                 ("y_off", C.c_int), ("params", _d), ("jac_pos", _i), ("mass_pos", _i), ("role", C.c_int),
-                ("y_from", C.c_int), ("nfix_rows", C.c_int), ("fix_rows", _i), ("nfix_modes", C.c_int), ("fix_modes", _i)]
+                ("y_from", C.c_int), ("nfix_rows", C.c_int), ("fix_rows", _i), ("nfix_modes", C.c_int), ("fix_modes", _i),
+                ("sym_shift", C.c_int)]
 
 
 class SoilArrayStruct(C.Structure):
@@ -72,7 +73,8 @@ class ModelStruct(C.Structure):
                 ("newton_max_iter", C.c_int), ("max_halvings", C.c_int), ("newton_reuse", C.c_int),
                 ("newton_reuse_steps", C.c_int), ("newton_fix_rows", C.c_int),
                 ("nominal", _d), ("var_names", C.POINTER(C.c_char_p)), ("input_names", C.POINTER(C.c_char_p)),
-                ("ngout", C.c_int), ("gout_ptr", _i), ("gout_idx", _i), ("soil", C.POINTER(SoilModelStruct))]
+                ("ngout", C.c_int), ("gout_ptr", _i), ("gout_idx", _i), ("soil", C.POINTER(SoilModelStruct)),
+                ("sym_period", C.c_int), ("sym_perm", _i), ("sym_phase", _d), ("newton_cyclic_reuse_steps", C.c_int)]
 
 
 class StatsStruct(C.Structure):
@@ -165,6 +167,7 @@ class CompiledModel:
             fix_modes = hold(np.ascontiguousarray(modes, dtype=np.int32))
             a.nfix_rows, a.fix_rows = len(fix_rows), _ip(fix_rows)
             a.nfix_modes, a.fix_modes = len(fix_modes), _ip(fix_modes)
+            a.sym_shift = lay.sym_shift
         m = ModelStruct()
         m.abi_version = ABI_VERSION
         m.nq, m.nz, m.nw, m.nx = f.nq, f.nz, f.nw, f.nx
@@ -185,6 +188,11 @@ class CompiledModel:
         m.newton_reuse = int(nt.reuse_factors)
         m.newton_reuse_steps = int(nt.reuse_steps)
         m.newton_fix_rows = int(nt.fix_switched_rows)
+        if f.symmetry is not None:
+            m.sym_period = f.symmetry.period
+            m.sym_perm = _ip(hold(np.ascontiguousarray(f.symmetry.perm, dtype=np.int32)))
+            m.sym_phase = _dp(hold(np.ascontiguousarray(f.symmetry.phase.ravel(), dtype=float)))
+            m.newton_cyclic_reuse_steps = int(nt.cyclic_reuse_steps)
         m.nominal = _dp(hold(np.ascontiguousarray(f.nominal, dtype=float)))
         names = hold([n.encode() for n in f.var_names])
         m.var_names = hold((C.c_char_p * max(len(names), 1))(*names))

@@ -145,7 +145,20 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
     for out in HUB_OUTPUTS:
         for arr in rim_side:
             sys.output(prefix + out, arr, out, every_step=True)
+    if system is None and not free_rim:
+        declare_ring_symmetry(sys, n)
     return sys
+
+
+def declare_ring_symmetry(sys: System, segments: int) -> None:
+    """The tire on a driven rim looks the same rolled on by one segment, with each per-segment array's
+    elements one segment further round: its phase is the angle at which the road's downward normal meets the
+    belt, atan2(R33, -R31) with the rim rotation's rows R (the node angle theta of ``basis``: e_r = (cos, 0,
+    -sin)), which falls by the rim's rotation as it rolls forward. Arrays of other counts stay as they are;
+    where an array breaks the symmetry (a tread pattern, imperfection masses at some nodes) flatten leaves
+    it out (FlatModel.symmetry_note)."""
+    shifts = {name: arr.count // segments for name, arr in sys.arrays.items() if arr.count % segments == 0}
+    sys.cyclic_symmetry(segments, shifts, phase_y={"rim_rot_33": 1.0}, phase_x={"rim_rot_31": -1.0}, required=False)
 
 
 def tread_layout(params: StructureParameters) -> dict:

@@ -1,0 +1,147 @@
+"""The tire ring's cyclic symmetry: rolled on by one segment the tire is the same model with every
+per-segment element one segment further round (physics: rotational invariance of the discretised tire on a
+flat road), and the compiled step's use of it (LU factors kept while the contact patch moves on, solved in the
+shifted numbering) changes the rolling result only within the Newton tolerance."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from ftcas.discretize.scheme import NewtonOptions
+from ftcas.errors import ModelError
+from ftcas.rigs.benchmark import HUB_WRENCH, Rolling, prepare
+from ftcas.rigs.loading import load_deflection, press
+from ftcas.runtime.native import Instance, compile_model
+from ftcas.tire.model import Tire
+from helpers import ROOT
+
+PASSENGER = ROOT / "models" / "passenger_205_55R16.tir"
+
+
+def _dense(flat, values):
+    out = np.zeros((flat.nx, flat.nx))
+    out[np.repeat(np.arange(flat.nx), np.diff(flat.jac_rowptr)), flat.jac_colind] = values
+    return out
+
+
+def _rotation_y(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _with_rotation(flat, u, rot):
+    u = u.copy()
+    for i in range(3):
+        for j in range(3):
+            u[flat.input_names.index(f"rim_rot_{i + 1}{j + 1}")] = rot[i, j]
+    return u
+
+
+@pytest.fixture(scope="module")
+def loaded():
+    """The passenger tire pressed onto a flat road under 4.5 kN (the tread in contact, the side walls' sliders
+    where the press left them), rolling velocities at random."""
+    tire = Tire.from_file(PASSENGER, segments=60, shapes=2, blocks=24, strips=8)
+    d = load_deflection(tire, [4500.0])[0].deflection_m
+    inst = press(tire, d, increments=8)
+    rng = np.random.default_rng(11)
+    x = inst.x + rng.normal(scale=2e-5, size=tire.flat.nx) * tire.flat.nominal   # a state of no symmetry
+    v = rng.normal(scale=0.05, size=tire.flat.nq)
+    u = tire.inputs(rim_pos_z=tire.unloaded_radius - d, rim_vel_x=3.0, rim_omega_y=10.0)
+    return tire, inst, x, v, u
+
+
+def test_the_tire_declares_its_ring_symmetry(loaded):
+    tire = loaded[0]
+    f = tire.flat
+    sym = f.symmetry
+    assert sym is not None and sym.period == 60, f.symmetry_note
+    names = f.var_names
+    assert names[sym.perm[names.index("belt[0].w")]] == "belt[1].w"
+    assert names[sym.perm[names.index("belt[59].a2")]] == "belt[0].a2"
+    assert names[sym.perm[names.index("hysteresis[7].radial_slider")]] == "hysteresis[8].radial_slider"
+    assert sorted(sym.perm) == list(range(f.nx))
+    assert f.layout("tread").sym_shift == 24 and f.layout("belt").sym_shift == 1
+    assert all(lay.sym_shift == 1 for lay in f.fused)
+    # the phase: where the road's downward normal meets the belt, at node angle pi / 2 for an upright rim
+    assert sym.phase_of(loaded[4]) == pytest.approx(math.pi / 2, abs=1e-12)
+
+
+def test_rolled_on_by_one_segment_the_tire_is_the_same(loaded):
+    """With the rim turned by one segment angle about its axis and every element's unknowns, velocities and
+    modes taken from its neighbour one segment ahead, every node sits where its neighbour sat: the residual and
+    step Jacobian are the original ones in the permuted numbering (to rounding), and the declared phase has
+    fallen by one step, as the compiled step assumes."""
+    tire, inst, x, v, u = loaded
+    f = tire.flat
+    sym = f.symmetry
+    seg = 2 * math.pi / sym.period
+    perm = sym.perm
+    x_b, v_b = x[perm], v[perm[: f.nq]]
+    modes = inst.modes
+    modes_b = modes.copy()
+    for lay in f.arrays:
+        nm = len(lay.kernel.mode_names)
+        if nm and lay.sym_shift:
+            block = modes[lay.mode_off: lay.mode_off + lay.count * nm].reshape(lay.count, nm)
+            modes_b[lay.mode_off: lay.mode_off + lay.count * nm] = np.roll(block, -lay.sym_shift, axis=0).ravel()
+    contact = [i for i, n in enumerate(f.mode_names) if n.endswith(".contact")]
+    assert (modes[contact] > 0).sum() > 20
+    u_b = _with_rotation(f, u, _rotation_y(seg))
+    c = (1.0, 2e3, 0.0, 1.0, 1.0)
+    r_a, j_a = inst.evaluate(x, v, u=u, modes=modes, t=0.1, c=c, h=2e-4)
+    r_b, j_b = inst.evaluate(x_b, v_b, u=u_b, modes=modes_b, t=0.1, c=c, h=2e-4)
+    # rounding: at each node the belt links' tensions of some 800 N cancel to a few newton (the last link's
+    # angle is 2 pi, not 0), which leaves 2e-7 N; a one-segment slip of anything would leave newtons
+    assert np.abs(r_a).max() > 5.0
+    np.testing.assert_allclose(r_b, r_a[perm], rtol=1e-9, atol=1e-6)
+    J_a, J_b = _dense(f, j_a), _dense(f, j_b)
+    np.testing.assert_allclose(J_b, J_a[np.ix_(perm, perm)], rtol=1e-8, atol=1e-10 * np.abs(J_a).max())
+    d = sym.phase_of(u_b) - sym.phase_of(u)
+    assert d == pytest.approx(-seg, abs=1e-12)
+    assert not np.allclose(r_b, r_a, atol=1e-3)               # the state itself is no symmetric one
+
+
+def test_kept_factors_follow_the_patch_and_the_result_stays():
+    """The rt set rolling over the cleat for 0.4 s from one pressed state: with the symmetry the step keeps its
+    factors until the cleat or the start's transient wears them out (a factorisation in 15 steps instead of one in
+    4), with the hub forces as close to a 1e-12 roll as without it (0.78 against 0.76 N)."""
+    case = prepare(PASSENGER, "rt", segments=60, shapes=3, blocks=15, strips=5, h=2.5e-4, duration=0.4)
+    flat = case.tire.flat
+    assert flat.symmetry is not None
+    plain = dataclasses.replace(flat, newton=dataclasses.replace(flat.newton, cyclic_reuse_steps=0))
+    other = Rolling("plain", case.tire, Instance(compile_model(plain)), case.pressed, case.inputs, case.h)
+    res_sym, _, st_sym = case.roll(1e-5)
+    res_plain, _, st_plain = other.roll(1e-5)
+    ref, _, _ = other.roll(1e-12)
+    steps = st_sym["steps"]
+    assert steps == st_plain["steps"] == len(case.inputs)
+    # (0.066 against 0.24 factorisations a step, 3.08 against 3.04 iterations)
+    assert st_sym["factorizations"] < 0.4 * st_plain["factorizations"]
+    assert st_sym["newton_iterations"] / steps < 1.05 * st_plain["newton_iterations"] / steps
+
+    def worst(res):
+        return max(float(np.max(np.abs(res.output(k) - ref.output(k)))) for k in HUB_WRENCH[:3])
+
+    fz = ref.output("hub_force_z")
+    assert fz.max() - fz.min() > 500.0                        # the cleat was met
+    assert worst(res_sym) < 1.2 and worst(res_plain) < 1.2
+
+
+def test_a_symmetry_the_arrays_do_not_have_is_refused(loaded):
+    tire = loaded[0]
+    system = Tire(tire.params, name="broken").system
+    with pytest.raises(ModelError, match=r"does not carry sidewall\[0\] onto sidewall\[0\]"):
+        system.cyclic_symmetry(60, {"belt": 1}, {"rim_rot_33": 1.0}, {"rim_rot_31": -1.0})
+        system.flatten()
+    system.cyclic_symmetry(60, {"belt": 1}, {"rim_rot_33": 1.0}, {"rim_rot_31": -1.0}, required=False)
+    flat = system.flatten()
+    assert flat.symmetry is None and "sidewall[0]" in flat.symmetry_note
+    with pytest.raises(ModelError, match="reads 'rim_angle', which is no input"):
+        system.cyclic_symmetry(60, {}, {"rim_angle": 1.0}, {"": 1.0})
+        system.flatten()
+    with pytest.raises(ModelError, match="tread has 1440 elements, not 2 per period step x 60"):
+        system.cyclic_symmetry(60, {"tread": 2}, {"rim_rot_33": 1.0}, {"rim_rot_31": -1.0})
+    with pytest.raises(ModelError, match="cyclic_reuse_steps"):
+        NewtonOptions(cyclic_reuse_steps=-1)
