@@ -391,8 +391,12 @@ static inline double chunk_dot(const double* val, const int* col, int c0, int c1
 
 void ftcas_lu_solve_planned(const ftcas_lu_pattern* p, const int* plan, const double* lu, const double* inv_pivot,
                             double* b, double* work) {
+  ftcas_lu_solve_planned_in(p, p->perm, plan, lu, inv_pivot, b, work);
+}
+
+void ftcas_lu_solve_planned_in(const ftcas_lu_pattern* p, const int* perm, const int* plan, const double* lu,
+                               const double* inv_pivot, double* b, double* work) {
   const int n = p->n;
-  const int* perm = p->perm;
   const int* sol_ptr = plan + sol_ptr_at(n);
   const int* sol_col = plan + ops_at(n) + plan[n];
   const double* val = lu + p->nnz_lu + 1;

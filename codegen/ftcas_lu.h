@@ -54,6 +54,11 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
                             double* inv_pivot, double pivot_tol, int* bad_index);
 void ftcas_lu_solve_planned(const ftcas_lu_pattern* p, const int* plan, const double* lu, const double* inv_pivot,
                             double* b, double* work);
+/* The planned solve with the permutation perm (n) in place of p->perm: b[perm[k]] is row k of the factored
+   P A P^T. A matrix whose entries are A's in another numbering, B[i][j] = A[pi(i)][pi(j)], is solved by A's
+   factors with perm = pi^-1 o p->perm (a symmetry's shifted factors, ftcas_step.c) */
+void ftcas_lu_solve_planned_in(const ftcas_lu_pattern* p, const int* perm, const int* plan, const double* lu,
+                               const double* inv_pivot, double* b, double* work);
 
 #ifdef __cplusplus
 }

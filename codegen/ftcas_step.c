@@ -66,11 +66,13 @@ struct ftcas_instance {
   double* fix_val;
   /* the cyclic symmetry (ftcas_model.sym_period): kept factors are of the model at phase sym_phase_f; the
    * step at phase sym_phase_now solves with them in the numbering sym_pi = sym_perm^sym_p (sym_inv: the
-   * inverse of sym_perm) */
+   * inverse of sym_perm), by the LU's solve with its permutation composed with it (sym_lu_perm; lu_perm_inv:
+   * the inverse of the LU's own) */
   int sym_on, sym_p;
   int* sym_pi;
   int* sym_inv;
-  double* sym_work;
+  int* sym_lu_perm;
+  int* lu_perm_inv;
   double sym_phase_f, sym_phase_now;
   double* soil;                       /* ground memory: soil->nx * soil->ny cells of z_max, or NULL */
   double* soil_cells_buf;             /* the cells of the largest footprint (the median's work) */
@@ -110,7 +112,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
   free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->group_head); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
-  free(s->sym_pi); free(s->sym_inv); free(s->sym_work);
+  free(s->sym_pi); free(s->sym_inv); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->fix_off); free(s->fix_modes_at); free(s->fix_row); free(s->fix_start); free(s->fix_val);
   free(s);
 }
@@ -615,8 +617,8 @@ static double sym_phase(const ftcas_model* m, const double* u) {
 
 /* Kept factors for a step at another phase: the model there is the factors' one with every unknown i in the
  * place of perm^p(i), p = -(phase steps since the factorisation), so J_now[i][j] ~ J_f[pi(i)][pi(j)] and the
- * step solves J_f y = b' with b'[pi(i)] = b[i], dx[j] = y[pi(j)] (solve). pi is moved one power at a time,
- * the shorter way round. A tire: its patch moves on by a segment every 8 steps (rt), and the factors serve
+ * step solves J_f y = b' with b'[pi(i)] = b[i], dx[j] = y[pi(j)]: the LU's solve with its own permutation
+ * composed with pi (ftcas_lu_solve_planned_in). pi is moved one power at a time, the shorter way round. A tire: its patch moves on by a segment every 8 steps (rt), and the factors serve
  * as if made where it is now (to half a segment) */
 static void sym_follow(ftcas_instance* s) {
   const ftcas_model* m = s->m;
@@ -628,6 +630,7 @@ static void sym_follow(ftcas_instance* s) {
   int p = -(int)lround(d * n / two_pi);
   p = ((p % n) + n) % n;
   int up = ((p - s->sym_p) % n + n) % n;
+  if (p == s->sym_p) return;
   int* restrict pi = s->sym_pi;
   if (up <= n - up) {
     for (; up > 0; --up)
@@ -636,22 +639,18 @@ static void sym_follow(ftcas_instance* s) {
     for (int down = n - up; down > 0; --down)
       for (int i = 0; i < nx; ++i) pi[i] = s->sym_inv[pi[i]];
   }
+  /* the solve's permutation pi^-1 o perm: sym_lu_perm[k] = j where pi(j) = perm[k] */
+  for (int j = 0; j < nx; ++j) s->sym_lu_perm[s->lu_perm_inv[pi[j]]] = j;
   s->sym_p = p;
 }
 
 /* dx = -J^-1 r with the factors in hand */
 static void solve(ftcas_instance* s) {
   const int nx = s->m->nx;
-  if (s->sym_p) {                     /* factors of another phase (sym_follow) */
-    const int* restrict pi = s->sym_pi;
-    double* restrict w = s->sym_work;
-    for (int i = 0; i < nx; ++i) w[pi[i]] = -s->r[i];
-    ftcas_lu_solve_planned(&s->m->lu, s->lu_plan, s->lu, s->lu_inv_pivot, w, s->lu_work);
-    for (int i = 0; i < nx; ++i) s->dx[i] = w[pi[i]];
-    return;
-  }
   for (int i = 0; i < nx; ++i) s->dx[i] = -s->r[i];
-  ftcas_lu_solve_planned(&s->m->lu, s->lu_plan, s->lu, s->lu_inv_pivot, s->dx, s->lu_work);
+  /* factors of another phase (sym_follow): in the shifted numbering */
+  ftcas_lu_solve_planned_in(&s->m->lu, s->sym_p ? s->sym_lu_perm : s->m->lu.perm, s->lu_plan, s->lu,
+                            s->lu_inv_pivot, s->dx, s->lu_work);
 }
 
 static int factor_solve(ftcas_instance* s, double t) {
@@ -720,8 +719,10 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     s->sym_on = 1;
     s->sym_pi = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
     s->sym_inv = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
-    s->sym_work = dalloc(nx, &ok);
-    if (!s->sym_pi || !s->sym_inv) ok = 0;
+    s->sym_lu_perm = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
+    s->lu_perm_inv = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
+    if (!s->sym_pi || !s->sym_inv || !s->sym_lu_perm || !s->lu_perm_inv) ok = 0;
+    for (int k = 0; ok && k < nx; ++k) s->lu_perm_inv[m->lu.perm[k]] = k;
     for (int i = 0; ok && i < nx; ++i) s->sym_inv[i] = -1;
     for (int i = 0; ok && i < nx; ++i) {
       const int j = m->sym_perm[i];
