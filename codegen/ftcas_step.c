@@ -1281,7 +1281,10 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
    * most newton_reuse_steps steps after the one they were made in: the contact patch moves on under them,
    * so the steps on old factors need more iterations the older they are, and more refactorisations
    * mid-step, than a fresh start at a fixed age costs (the benchmark's rt set at 1e-5: 3.04 iterations and
-   * 0.23 factorisations a step at 4 steps, 3.41 and 0.31 without a limit). */
+   * 0.23 factorisations a step at 4 steps, 3.41 and 0.31 without a limit). A model with a cyclic symmetry
+   * (a tire ring) solves with them in the numbering of the phase they were made at (sym_follow), so that
+   * they move on with the patch, and keeps them up to newton_cyclic_reuse_steps (rt: 0.04 factorisations a
+   * step, 3.05 iterations). */
   int stale = m->newton_reuse && s->lu_h == h;
   if (s->sym_on) {
     s->sym_phase_now = sym_phase(m, u_next);

@@ -63,6 +63,8 @@ class BenchResult:
     activity_checks_per_step: float = 0.0   # contact elements' activity and group bounds evaluated (screening)
     screening_redos: int = 0                # steps redone without screening (a screened element came into action)
     reuse_steps: int = NewtonOptions().reuse_steps   # steps LU factors serve after their own (NewtonOptions)
+    # steps they serve while the model's cyclic symmetry keeps them in step with the contact patch, 0: none
+    cyclic_reuse_steps: int = 0
 
 
 @dataclass
@@ -124,7 +126,8 @@ def run_config(path: str | Path, name: str, segments: int, shapes: int, blocks: 
     return BenchResult(name, segments, shapes, blocks, h, newton_tol, n, case.tire.flat.nx, wall, wall / (n * h),
                        1e6 * wall / n, d["newton_iterations"] / max(d["steps"], 1),
                        d["factorizations"] / max(d["steps"], 1), d["halvings"], float(fz.max() - fz[0]), repeats,
-                       d["activity_checks"] / max(d["steps"], 1), d["screening_redos"], reuse_steps)
+                       d["activity_checks"] / max(d["steps"], 1), d["screening_redos"], reuse_steps,
+                       case.tire.flat.newton.cyclic_reuse_steps if case.tire.flat.symmetry is not None else 0)
 
 
 def tolerance_study(path: str | Path, name: str = "rt", tolerances=TOLERANCES, duration: float = 1.0,
