@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 11
+#define FTCAS_ABI_VERSION 12
 
 /* status codes */
 #define FTCAS_OK 0
@@ -145,12 +145,16 @@ typedef struct {
   const ftcas_soil_model* soil;   /* ground memory, or NULL: none */
   /* a cyclic symmetry (a tire ring): the model looks the same after its phase atan2(y, x) grows by 2 pi /
    * sym_period with each unknown i in the place of sym_perm[i] (array elements e -> e + sym_shift); y and x
-   * are linear in the inputs, sym_phase = y's nu coefficients and constant, then x's. Kept LU factors then
+   * are linear in the inputs, sym_phase = y's nu coefficients and constant, then x's; plus sym_phase_coef[k] times
+   * the unknown x[sym_phase_unknown[k]] for k < sym_nphase_unknowns (a free rim's spin). Kept LU factors then
    * serve for at most newton_cyclic_reuse_steps steps, solved in the numbering of the phase they were made
    * at. sym_period 0: none (or newton_cyclic_reuse_steps 0: unused) */
   int sym_period;
   const int* sym_perm;
   const double* sym_phase;
+  int sym_nphase_unknowns;
+  const int* sym_phase_unknown;
+  const double* sym_phase_coef;
   int newton_cyclic_reuse_steps;
 } ftcas_model;
 

@@ -603,16 +603,19 @@ static int factor(ftcas_instance* s, double t) {
   return FTCAS_OK;
 }
 
-/* the phase of the cyclic symmetry at inputs u: atan2 of its two linear forms */
-static double sym_phase(const ftcas_model* m, const double* u) {
+/* the phase of the cyclic symmetry at inputs u and unknowns x: atan2 of its two linear forms of u, plus its
+ * unknowns' terms */
+static double sym_phase(const ftcas_model* m, const double* u, const double* x) {
   const int nu = m->nu;
   const double* c = m->sym_phase;
-  double y = c[nu], x = c[2 * nu + 1];
+  double fy = c[nu], fx = c[2 * nu + 1];
   for (int j = 0; j < nu; ++j) {
-    y += c[j] * u[j];
-    x += c[nu + 1 + j] * u[j];
+    fy += c[j] * u[j];
+    fx += c[nu + 1 + j] * u[j];
   }
-  return atan2(y, x);
+  double extra = 0.0;
+  for (int k = 0; k < m->sym_nphase_unknowns; ++k) extra += m->sym_phase_coef[k] * x[m->sym_phase_unknown[k]];
+  return (fy != 0.0 || fx != 0.0 ? atan2(fy, fx) : 0.0) + extra;
 }
 
 /* Kept factors for a step at another phase: the model there is the factors' one with every unknown i in the
@@ -1287,7 +1290,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
    * step, 3.05 iterations). */
   int stale = m->newton_reuse && s->lu_h == h;
   if (s->sym_on) {
-    s->sym_phase_now = sym_phase(m, u_next);
+    s->sym_phase_now = sym_phase(m, u_next, s->x);      /* at the predicted end of the step */
     stale = stale && s->lu_age <= m->newton_cyclic_reuse_steps;
     if (stale) sym_follow(s);
   } else {

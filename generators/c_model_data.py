@@ -100,7 +100,8 @@ def model_data_source(flat: FlatModel) -> str:
     out += _ground_memory(flat.ground_memory)
     sym = flat.symmetry
     if sym is not None:
-        out += [_ints("sym_perm", sym.perm), _doubles("sym_phase", sym.phase.ravel())]
+        out += [_ints("sym_perm", sym.perm), _doubles("sym_phase", sym.phase.ravel()),
+                _ints("sym_phase_unknown", sym.phase_unknowns), _doubles("sym_phase_coef", sym.phase_unknown_coefs)]
     s, nt = flat.scheme, flat.newton
     out.append(f"""
 static ftcas_model model = {{
@@ -114,7 +115,9 @@ static ftcas_model model = {{
   nominal, var_names, input_names,
   {len(flat.global_output_names)}, gout_ptr, gout_idx,
   {"&soil" if flat.ground_memory is not None else "0"},
-  {sym.period if sym else 0}, {"sym_perm" if sym else "0"}, {"sym_phase" if sym else "0"}, {int(nt.cyclic_reuse_steps) if sym else 0}
+  {sym.period if sym else 0}, {"sym_perm" if sym else "0"}, {"sym_phase" if sym else "0"},
+  {len(sym.phase_unknowns) if sym else 0}, {"sym_phase_unknown" if sym else "0"}, {"sym_phase_coef" if sym else "0"},
+  {int(nt.cyclic_reuse_steps) if sym else 0}
 }};
 
 static const ftcas_model_meta meta = {{"{flat.name}", x_start, mode_start, input_defaults, input_names, output_names}};

@@ -145,3 +145,40 @@ def test_a_symmetry_the_arrays_do_not_have_is_refused(loaded):
         system.cyclic_symmetry(60, {"tread": 2}, {"rim_rot_33": 1.0}, {"rim_rot_31": -1.0})
     with pytest.raises(ModelError, match="cyclic_reuse_steps"):
         NewtonOptions(cyclic_reuse_steps=-1)
+
+
+def test_a_free_rim_turned_by_one_segment_is_the_same():
+    """On a free rim (a vehicle's wheel) the phase takes the rim's spin angle, an unknown the symmetry leaves in
+    place: the tire pressed into the road (the rim 15 mm down from its start, a random state about it), its spin
+    turned on by one segment angle and every element's unknowns from its neighbour, has the same residual and
+    Jacobian in the permuted numbering and a phase one step lower; in a quarter car the tire keeps it (the body,
+    suspension and guide stay in place), in a half car (two rings in one system) the system has none."""
+    from ftcas.vehicle.setups import half_car, quarter_car, study_tire
+    params = study_tire(PASSENGER, segments=60, blocks=15)
+    tire = Tire(params, free_rim=True)
+    f = tire.flat
+    sym = f.symmetry
+    assert sym is not None, f.symmetry_note
+    spin = f.var_names.index("rim[0].spin")
+    assert list(sym.phase_unknowns) == [spin] and sym.perm[spin] == spin
+    rng = np.random.default_rng(3)
+    x = f.x_start + rng.normal(scale=1e-5, size=f.nx) * f.nominal
+    x[f.var_names.index("rim[0].z")] -= 0.015
+    x[spin] = 0.3
+    seg = 2 * math.pi / sym.period
+    x_b = x[sym.perm]
+    x_b[spin] = x[spin] + seg
+    v = rng.normal(scale=0.05, size=f.nq)
+    u = f.input_defaults.copy()
+    inst = tire.compiled.instance()
+    modes = f.mode_start.copy()
+    r_a, j_a = inst.evaluate(x, v, u=u, modes=modes, t=0.0)
+    r_b, j_b = inst.evaluate(x_b, v[sym.perm[: f.nq]], u=u, modes=modes, t=0.0)
+    assert np.abs(r_a).max() > 100.0                         # pressed into the road
+    np.testing.assert_allclose(r_b, r_a[sym.perm], rtol=1e-9, atol=1e-6)
+    J_a, J_b = _dense(f, j_a), _dense(f, j_b)
+    np.testing.assert_allclose(J_b, J_a[np.ix_(sym.perm, sym.perm)], rtol=1e-8, atol=1e-10 * np.abs(J_a).max())
+    assert sym.phase_of(u, x_b) - sym.phase_of(u, x) == pytest.approx(-seg, abs=1e-12)
+    quarter = quarter_car(params).flat
+    assert quarter.symmetry is not None and quarter.symmetry.period == 60
+    assert half_car(study_tire(PASSENGER, segments=24, blocks=10)).flat.symmetry is None

@@ -111,7 +111,7 @@ class NewtonOptions:
     factors' rows of them are of the other mode, and the sliders would converge slowest of all unknowns
     (the benchmark's rt set at 1e-5: 3.04 instead of 2.97 Newton iterations a step but 0.23 instead of 0.31
     factorisations, and the hub forces within 0.48 N of the 1e-12 roll instead of 4 N).
-    ``cyclic_reuse_steps``: in a model with a cyclic symmetry (System.cyclic_symmetry: a tire on a driven rim)
+    ``cyclic_reuse_steps``: in a model with a cyclic symmetry (System.cyclic_symmetry: a tire, one ring a system)
     kept factors serve up to this many steps instead of ``reuse_steps``: a step at another phase solves with them
     in the shifted numbering, as if they had been made with the contact patch where it is now (to half a
     segment), so their age no longer costs iterations; the contraction test still refactors where they stop

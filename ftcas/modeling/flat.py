@@ -85,11 +85,15 @@ class FlatSymmetry:
     period: int
     perm: np.ndarray          # nx: perm[i] is the unknown i's image (of element e + shift)
     phase: np.ndarray         # 2 x (nu + 1): y's then x's coefficients, each with the constant last
+    phase_unknowns: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int32))   # indices into x
+    phase_unknown_coefs: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
-    def phase_of(self, u) -> float:
-        """The phase angle atan2(y, x) at inputs ``u``."""
-        y, x = self.phase @ np.append(np.asarray(u, dtype=float), 1.0)
-        return float(np.arctan2(y, x))
+    def phase_of(self, u, x=None) -> float:
+        """The phase angle atan2(y, x) at inputs ``u``, plus the unknowns' terms at ``x``."""
+        fy, fx = self.phase @ np.append(np.asarray(u, dtype=float), 1.0)
+        extra = float(self.phase_unknown_coefs @ np.asarray(x, dtype=float)[self.phase_unknowns]) \
+            if len(self.phase_unknowns) else 0.0
+        return float(np.arctan2(fy, fx)) + extra
 
 
 @dataclass
@@ -515,7 +519,7 @@ def flatten(system: System, scheme: Scheme | None = None, newton: NewtonOptions 
 
     feeding = {aname for go in system.global_outputs.values() if go.name in system.step_outputs
                for aname, _, _ in go.terms}
-    symmetry = _cyclic_permutation(system, layouts, owned_index, nx, input_names)
+    symmetry = _cyclic_permutation(system, layouts, owned_index, nx, input_names, var_names)
     fused = _fused_arrays(layouts, var_kinds, input_names, all_jac, nx, len(kernels), feeding) if fuse else []
     symmetry_note = ""
     if symmetry is not None:
@@ -549,7 +553,7 @@ def flatten(system: System, scheme: Scheme | None = None, newton: NewtonOptions 
 
 
 def _cyclic_permutation(system: System, layouts: list[ArrayLayout], owned_index: dict[str, np.ndarray], nx: int,
-                        input_names: list[str]) -> FlatSymmetry | None:
+                        input_names: list[str], var_names: list[str]) -> FlatSymmetry | None:
     """The unknowns' permutation of one step of the system's cyclic symmetry: each unknown an array in its
     shifts owns goes to the same unknown of element e + shift, all others stay; and the phase's forms."""
     sym = system.symmetry
@@ -568,9 +572,20 @@ def _cyclic_permutation(system: System, layouts: list[ArrayLayout], owned_index:
                 raise ModelError(f"{system.name}: the cyclic symmetry's phase reads {name!r}, which is no input "
                                  f"of the system (inputs: {', '.join(input_names)})")
             phase[row, input_names.index(name) if name else -1] += float(coef)
-    if not phase[:, :-1].any():
-        raise ModelError(f"{system.name}: the cyclic symmetry's phase depends on no input")
-    return FlatSymmetry(sym.period, np.ascontiguousarray(perm, dtype=np.int32), phase)
+    index = {name: i for i, name in enumerate(var_names)}
+    unknowns, coefs = [], []
+    for name, coef in sym.phase_unknowns.items():
+        if name not in index:
+            raise ModelError(f"{system.name}: the cyclic symmetry's phase reads {name!r}, which is no unknown of the "
+                             f"system (unknowns are named array[element].variable)")
+        if perm[index[name]] != index[name]:
+            raise ModelError(f"{system.name}: the cyclic symmetry's phase reads {name!r}, which the symmetry moves")
+        unknowns.append(index[name])
+        coefs.append(float(coef))
+    if not phase[:, :-1].any() and not unknowns:
+        raise ModelError(f"{system.name}: the cyclic symmetry's phase depends on no input and no unknown")
+    return FlatSymmetry(sym.period, np.ascontiguousarray(perm, dtype=np.int32), phase,
+                        np.asarray(unknowns, dtype=np.int32), np.asarray(coefs, dtype=float))
 
 
 def _check_symmetry(name: str, layouts: list[ArrayLayout], perm: np.ndarray, var_names: list[str]) -> None:

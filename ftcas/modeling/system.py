@@ -120,7 +120,9 @@ class CyclicSymmetry:
     """The system looks the same after its phase angle grows by 2 pi / period, with element e of each array
     in ``shifts`` in the place of element e + shift (mod count) and every other array left as it is (a tire
     ring rolled on by one segment: the contact patch one node further). The phase is atan2(y, x) of two
-    linear forms of the inputs, ``phase_y`` and ``phase_x`` ({input name: coefficient}, "" the constant).
+    linear forms of the inputs, ``phase_y`` and ``phase_x`` ({input name: coefficient}, "" the constant), plus
+    ``phase_unknowns`` ({unknown's name, "array[e].variable": coefficient}: a free rim's spin angle), unknowns
+    the symmetry leaves in place.
     The compiled step keeps its LU factors while the phase moves on by solving with them in the shifted
     numbering (NewtonOptions.cyclic_reuse). Element values may differ (imperfections): only the step's cost
     depends on how alike they are."""
@@ -129,6 +131,7 @@ class CyclicSymmetry:
     phase_y: dict[str, float]
     phase_x: dict[str, float]
     required: bool = True     # False: flatten leaves a symmetry its arrays do not have out (FlatModel.symmetry_note)
+    phase_unknowns: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -191,7 +194,8 @@ class System:
             self.step_outputs.add(name)
 
     def cyclic_symmetry(self, period: int, shifts: dict[str, int], phase_y: dict[str, float],
-                        phase_x: dict[str, float], required: bool = True) -> None:
+                        phase_x: dict[str, float], required: bool = True,
+                        phase_unknowns: dict[str, float] | None = None) -> None:
         """Declare a :class:`CyclicSymmetry` (flatten checks that it carries every element's unknowns onto
         those of its image: an error where it does not, or with ``required`` False the symmetry left out)."""
         if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or period < 2:
@@ -203,7 +207,8 @@ class System:
             if arr.count != shift * period:
                 raise ModelError(f"{self.name}: cyclic symmetry: {name} has {arr.count} elements, not "
                                  f"{shift} per period step x {period}")
-        self.symmetry = CyclicSymmetry(int(period), dict(shifts), dict(phase_y), dict(phase_x), required)
+        self.symmetry = CyclicSymmetry(int(period), dict(shifts), dict(phase_y), dict(phase_x), required,
+                                       dict(phase_unknowns or {}))
 
     def flatten(self, **options):
         from .flat import flatten

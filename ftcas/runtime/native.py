@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 11
+ABI_VERSION = 12
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -74,7 +74,9 @@ class ModelStruct(C.Structure):
                 ("newton_reuse_steps", C.c_int), ("newton_fix_rows", C.c_int),
                 ("nominal", _d), ("var_names", C.POINTER(C.c_char_p)), ("input_names", C.POINTER(C.c_char_p)),
                 ("ngout", C.c_int), ("gout_ptr", _i), ("gout_idx", _i), ("soil", C.POINTER(SoilModelStruct)),
-                ("sym_period", C.c_int), ("sym_perm", _i), ("sym_phase", _d), ("newton_cyclic_reuse_steps", C.c_int)]
+                ("sym_period", C.c_int), ("sym_perm", _i), ("sym_phase", _d),
+                ("sym_nphase_unknowns", C.c_int), ("sym_phase_unknown", _i), ("sym_phase_coef", _d),
+                ("newton_cyclic_reuse_steps", C.c_int)]
 
 
 class StatsStruct(C.Structure):
@@ -192,6 +194,9 @@ class CompiledModel:
             m.sym_period = f.symmetry.period
             m.sym_perm = _ip(hold(np.ascontiguousarray(f.symmetry.perm, dtype=np.int32)))
             m.sym_phase = _dp(hold(np.ascontiguousarray(f.symmetry.phase.ravel(), dtype=float)))
+            m.sym_nphase_unknowns = len(f.symmetry.phase_unknowns)
+            m.sym_phase_unknown = _ip(hold(np.ascontiguousarray(f.symmetry.phase_unknowns, dtype=np.int32)))
+            m.sym_phase_coef = _dp(hold(np.ascontiguousarray(f.symmetry.phase_unknown_coefs, dtype=float)))
             m.newton_cyclic_reuse_steps = int(nt.cyclic_reuse_steps)
         m.nominal = _dp(hold(np.ascontiguousarray(f.nominal, dtype=float)))
         names = hold([n.encode() for n in f.var_names])

@@ -145,20 +145,29 @@ def build_structure(params: StructureParameters, name: str = "tire", system: Sys
     for out in HUB_OUTPUTS:
         for arr in rim_side:
             sys.output(prefix + out, arr, out, every_step=True)
-    if system is None and not free_rim:
-        declare_ring_symmetry(sys, n)
+    if system is None or free_rim:
+        declare_ring_symmetry(sys, n, prefix, free_rim)
     return sys
 
 
-def declare_ring_symmetry(sys: System, segments: int) -> None:
-    """The tire on a driven rim looks the same rolled on by one segment, with each per-segment array's
-    elements one segment further round: its phase is the angle at which the road's downward normal meets the
-    belt, atan2(R33, -R31) with the rim rotation's rows R (the node angle theta of ``basis``: e_r = (cos, 0,
-    -sin)), which falls by the rim's rotation as it rolls forward. Arrays of other counts stay as they are;
-    where an array breaks the symmetry (a tread pattern, imperfection masses at some nodes) flatten leaves
-    it out (FlatModel.symmetry_note)."""
-    shifts = {name: arr.count // segments for name, arr in sys.arrays.items() if arr.count % segments == 0}
-    sys.cyclic_symmetry(segments, shifts, phase_y={"rim_rot_33": 1.0}, phase_x={"rim_rot_31": -1.0}, required=False)
+def declare_ring_symmetry(sys: System, segments: int, prefix: str = "", free_rim: bool = False) -> None:
+    """The tire looks the same rolled on by one segment, with each per-segment array's elements one segment
+    further round: its phase is the angle at which the road's downward normal meets the belt, atan2(R33, -R31)
+    with the rim rotation's rows R (the node angle theta of ``basis``: e_r = (cos, 0, -sin)), which falls by the
+    rim's rotation as it rolls forward; on a free rim R is the carrier's rotation times the spin about the
+    axle, and the phase the carrier's less the rim's spin angle (an unknown the symmetry leaves in place).
+    Arrays of other counts stay as they are (a vehicle's body and suspension too); where an array breaks the
+    symmetry (a tread pattern, imperfection masses at some nodes) flatten leaves it out (FlatModel.symmetry_note).
+    A second tire in the same system takes the symmetry away again: one system has one (a half car's or twin
+    tires' two rings would need one each)."""
+    if sum(name.endswith("belt") for name in sys.arrays) > 1:
+        sys.symmetry = None
+        return
+    shifts = {name: arr.count // segments for name, arr in sys.arrays.items()
+              if name.startswith(prefix) and arr.count % segments == 0}
+    spin = {f"{prefix}rim[0].spin": -1.0} if free_rim else {}
+    sys.cyclic_symmetry(segments, shifts, phase_y={"rim_rot_33": 1.0}, phase_x={"rim_rot_31": -1.0}, required=False,
+                        phase_unknowns=spin)
 
 
 def tread_layout(params: StructureParameters) -> dict:
