@@ -74,6 +74,15 @@ struct ftcas_instance {
   int* sym_lu_perm;
   int* lu_perm_inv;
   double sym_phase_f, sym_phase_now;
+  /* a second set of factors (a symmetric model): the set a step last replaced, at its own phase. A step takes
+   * whichever set's phase lies nearer its own in the shift's grid (bank_choose), and a refactorisation
+   * replaces the other: factors that stop serving half a segment from their phase (a free rim's tire) leave
+   * a set behind them that serves the phases between */
+  double* alt_lu;
+  double* alt_inv_pivot;
+  double* alt_fix_modes_at;
+  int alt_fix_valid, alt_lu_age;
+  double alt_lu_h, alt_phase_f;
   double* soil;                       /* ground memory: soil->nx * soil->ny cells of z_max, or NULL */
   double* soil_cells_buf;             /* the cells of the largest footprint (the median's work) */
   ftcas_stats stats;
@@ -113,6 +122,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->group_head); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_inv); free(s->sym_lu_perm); free(s->lu_perm_inv);
+  free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
   free(s->fix_off); free(s->fix_modes_at); free(s->fix_row); free(s->fix_start); free(s->fix_val);
   free(s);
 }
@@ -647,6 +657,41 @@ static void sym_follow(ftcas_instance* s) {
   s->sym_p = p;
 }
 
+/* the other set of factors in hand (alt_*), this one put aside */
+static void bank_swap(ftcas_instance* s) {
+  double* t;
+  t = s->lu; s->lu = s->alt_lu; s->alt_lu = t;
+  t = s->lu_inv_pivot; s->lu_inv_pivot = s->alt_inv_pivot; s->alt_inv_pivot = t;
+  t = s->fix_modes_at; s->fix_modes_at = s->alt_fix_modes_at; s->alt_fix_modes_at = t;
+  int i = s->fix_valid; s->fix_valid = s->alt_fix_valid; s->alt_fix_valid = i;
+  i = s->lu_age; s->lu_age = s->alt_lu_age; s->alt_lu_age = i;
+  double d = s->lu_h; s->lu_h = s->alt_lu_h; s->alt_lu_h = d;
+  d = s->sym_phase_f; s->sym_phase_f = s->alt_phase_f; s->alt_phase_f = d;
+}
+
+/* how far (in segments, 0 .. 1/2) the phase is from the nearest shift of factors made at phase f */
+static double bank_mismatch(const ftcas_instance* s, double f) {
+  const double two_pi = 6.283185307179586;
+  double d = s->sym_phase_now - f;
+  d -= two_pi * floor(d / two_pi + 0.5);
+  const double k = d * s->m->sym_period / two_pi;
+  return fabs(k - nearbyint(k));
+}
+
+/* the set of factors a step at phase sym_phase_now starts from: the nearer of the two that serve step h */
+static void bank_choose(ftcas_instance* s, double h, int limit) {
+  const int alt_ok = s->alt_lu_h == h && s->alt_lu_age <= limit;
+  if (!alt_ok) return;
+  const int cur_ok = s->lu_h == h && s->lu_age <= limit;
+  if (!cur_ok || bank_mismatch(s, s->alt_phase_f) < bank_mismatch(s, s->sym_phase_f)) bank_swap(s);
+}
+
+/* no factors a step may start from (a new state, a failed step, another matrix factored) */
+static void lu_forget(ftcas_instance* s) {
+  s->lu_h = 0.0;
+  s->alt_lu_h = 0.0;
+}
+
 /* dx = -J^-1 r with the factors in hand */
 static void solve(ftcas_instance* s) {
   const int nx = s->m->nx;
@@ -726,6 +771,8 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     s->lu_perm_inv = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
     if (!s->sym_pi || !s->sym_inv || !s->sym_lu_perm || !s->lu_perm_inv) ok = 0;
     for (int k = 0; ok && k < nx; ++k) s->lu_perm_inv[m->lu.perm[k]] = k;
+    s->alt_inv_pivot = dalloc(nx, &ok);
+    if (s->lu_plan) s->alt_lu = dalloc((size_t)ftcas_lu_planned_size(&m->lu, s->lu_plan), &ok);
     for (int i = 0; ok && i < nx; ++i) s->sym_inv[i] = -1;
     for (int i = 0; ok && i < nx; ++i) {
       const int j = m->sym_perm[i];
@@ -844,6 +891,7 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
         }
     }
     s->fix_modes_at = dalloc(nmodes, &ok);
+    if (s->sym_on) s->alt_fix_modes_at = dalloc(nmodes, &ok);
     s->fix_val = dalloc(nvals, &ok);
     s->fix_row = (int*)calloc(nrows ? nrows : 1, sizeof(int));
     s->fix_start = (int*)calloc(nrows ? nrows : 1, sizeof(int));
@@ -918,7 +966,7 @@ int ftcas_set_state(ftcas_instance* s, double t, const double* x, const double* 
   s->t = t;
   s->act_valid = 0;                   /* a new state: the next step screens from scratch */
   s->act_final = 0;
-  s->lu_h = 0.0;                      /* ... and factors afresh */
+  lu_forget(s);                       /* ... and factors afresh */
   s->h_prev = 0.0;                    /* ... and predicts from this state alone */
   if (x) memcpy(s->x, x, sizeof(double) * m->nx);
   if (v) memcpy(s->v, v, sizeof(double) * m->nq);
@@ -984,7 +1032,7 @@ int ftcas_initialize(ftcas_instance* s) {
   int st, worst = -1;
   double err = INFINITY;
   s->act_valid = s->act_final = 0;
-  s->lu_h = 0.0;                      /* initialisation factors another matrix into lu */
+  lu_forget(s);                       /* initialisation factors another matrix into lu */
   s->h_prev = 0.0;                    /* ... and sets new accelerations */
   memset(s->acc, 0, sizeof(double) * nqz);
   for (int it = 0; it < m->newton_max_iter; ++it) {
@@ -1012,7 +1060,7 @@ int ftcas_static(ftcas_instance* s, int max_iter) {
   const double c[6] = {1.0, 0.0, 0.0, 1.0, 1.0, 0.0};
   int st, worst = -1;
   s->act_valid = s->act_final = 0;
-  s->lu_h = 0.0;                      /* static solves factor other matrices into lu */
+  lu_forget(s);                       /* static solves factor other matrices into lu */
   s->h_prev = 0.0;
   memset(s->v, 0, sizeof(double) * m->nq);
   memset(s->acc, 0, sizeof(double) * (m->nq + m->nz));
@@ -1286,15 +1334,16 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
    * mid-step, than a fresh start at a fixed age costs (the benchmark's rt set at 1e-5: 3.04 iterations and
    * 0.23 factorisations a step at 4 steps, 3.41 and 0.31 without a limit). A model with a cyclic symmetry
    * (a tire ring) solves with them in the numbering of the phase they were made at (sym_follow), so that
-   * they move on with the patch, and keeps them up to newton_cyclic_reuse_steps (rt: 0.04 factorisations a
-   * step, 3.05 iterations). */
-  int stale = m->newton_reuse && s->lu_h == h;
+   * they move on with the patch, and keeps them up to newton_cyclic_reuse_steps, with a second set at another
+   * phase (bank_choose; rt: 0.02 factorisations a step, 3.01 iterations). */
+  int stale;
   if (s->sym_on) {
     s->sym_phase_now = sym_phase(m, u_next, s->x);      /* at the predicted end of the step */
-    stale = stale && s->lu_age <= m->newton_cyclic_reuse_steps;
+    if (m->newton_reuse) bank_choose(s, h, m->newton_cyclic_reuse_steps);
+    stale = m->newton_reuse && s->lu_h == h && s->lu_age <= m->newton_cyclic_reuse_steps;
     if (stale) sym_follow(s);
   } else {
-    stale = stale && s->lu_age <= m->newton_reuse_steps;
+    stale = m->newton_reuse && s->lu_h == h && s->lu_age <= m->newton_reuse_steps;
   }
   int fresh = !stale;
   s->fix_built = 0;                   /* the rows to fix: at the first iteration on the kept factors */
@@ -1305,6 +1354,9 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     double* jac = fresh ? s->jac : NULL;
     if ((st = assemble(s, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, s->r, jac))) { exhausted = 0; break; }
     add_inertia(s, s->acc_m, c_mass, c_cap, s->r, jac);
+    /* factors that stopped serving far from their own phase are kept as the other set (they serve there),
+     * factors that did so near it are stale (the state moved on: a cleat) and are replaced */
+    if (fresh && s->sym_on && s->lu_h == h && bank_mismatch(s, s->sym_phase_f) > 0.25) bank_swap(s);
     if (fresh && (st = factor(s, t_a))) { exhausted = 0; break; }
     if (fresh) s->lu_h = h;
     if (m->newton_fix_rows && !fresh && !s->fix_built && (st = fix_rows_build(s, s->xa, s->va, s->acc_m, ua, t_a, c, c_cap))) {
@@ -1397,7 +1449,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   s->screening = 0;
   restore(s);
   s->act_valid = s->act_final = 0;
-  s->lu_h = 0.0;
+  lu_forget(s);
   /* a step begun on old factors and failed is retried as if there had been none: it fails, halves and
    * converges exactly where a step without reuse does */
   if (stale) return step_once(s, h, u_next);
@@ -1430,7 +1482,7 @@ int ftcas_step(ftcas_instance* s, double h, const double* u_next) {
 int ftcas_update_modes(ftcas_instance* s, double h) {
   if (!s || !(h >= 0.0)) return FTCAS_ERR_ARG;
   s->act_valid = s->act_final = 0;
-  s->lu_h = 0.0;
+  lu_forget(s);
   return update_modes(s, h);
 }
 

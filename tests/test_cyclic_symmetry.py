@@ -182,3 +182,40 @@ def test_a_free_rim_turned_by_one_segment_is_the_same():
     quarter = quarter_car(params).flat
     assert quarter.symmetry is not None and quarter.symmetry.period == 60
     assert half_car(study_tire(PASSENGER, segments=24, blocks=10)).flat.symmetry is None
+
+
+def test_a_quarter_car_keeps_two_sets_of_factors():
+    """A quarter car over a cleat at 60 km/h: on its free rim the kept factors stop contracting half a segment
+    from their phase, so the step keeps the set it replaced as a second one, which serves the phases between;
+    with the symmetry fewer factorisations and iterations, the body's acceleration as close to a 1e-12 run as
+    without (0.2 s: 0.14 against 0.36 factorisations a step, 3.24 against 3.52 iterations, 1.6e-5 against
+    3.7e-5 m/s^2 of a 2.5 m/s^2 swing)."""
+    from ftcas.road import Cleat
+    from ftcas.vehicle.setups import quarter_car, study_tire
+    vm = quarter_car(study_tire(PASSENGER, segments=60, blocks=15), road=Cleat(x0=1.5, height_m=0.01, width=0.02),
+                     speed=60 / 3.6)
+    f = vm.flat
+    assert f.symmetry is not None
+    h, n = 2.5e-4, 800
+    inst = vm.start(h, run_in=0.02)
+    state = (inst.time, inst.x.copy(), inst.v.copy(), inst.modes.copy(), inst.inputs.copy())
+    rows = vm.input_rows(state[0] + h * np.arange(1, n + 1))
+    plain = Instance(compile_model(dataclasses.replace(f, newton=dataclasses.replace(f.newton, cyclic_reuse_steps=0))))
+
+    def run(instance, tol):
+        instance.reset(t=state[0], x=state[1], v=state[2], modes=state[3], u=state[4])
+        instance.initialize()
+        instance.set_newton_tolerance(tol)
+        before = instance.stats()
+        res = instance.simulate(n, h, u=rows, record_x=False, record_outputs=["body_acceleration"])
+        after = instance.stats()
+        return res.output("body_acceleration"), {k: after[k] - before[k] for k in ("factorizations", "newton_iterations")}
+
+    acc_sym, st_sym = run(inst, 1e-5)
+    acc_plain, st_plain = run(plain, 1e-5)
+    acc_ref, _ = run(plain, 1e-12)
+    assert np.ptp(acc_ref) > 1.0                              # the cleat shook the body (m/s^2)
+    assert st_sym["factorizations"] < 0.5 * st_plain["factorizations"]
+    assert st_sym["newton_iterations"] < 0.95 * st_plain["newton_iterations"]
+    err_sym, err_plain = np.abs(acc_sym - acc_ref).max(), np.abs(acc_plain - acc_ref).max()
+    assert err_sym < 2 * err_plain + 1e-4, (err_sym, err_plain)
