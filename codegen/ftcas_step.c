@@ -631,8 +631,9 @@ static double sym_phase(const ftcas_model* m, const double* u, const double* x) 
 /* Kept factors for a step at another phase: the model there is the factors' one with every unknown i in the
  * place of perm^p(i), p = -(phase steps since the factorisation), so J_now[i][j] ~ J_f[pi(i)][pi(j)] and the
  * step solves J_f y = b' with b'[pi(i)] = b[i], dx[j] = y[pi(j)]: the LU's solve with its own permutation
- * composed with pi (ftcas_lu_solve_planned_in). pi is moved one power at a time, the shorter way round. A tire: its patch moves on by a segment every 8 steps (rt), and the factors serve
- * as if made where it is now (to half a segment) */
+ * composed with pi (ftcas_lu_solve_planned_in). pi is moved one power at a time, the shorter way round. A
+ * tire: its patch moves on by a segment every 8 steps (rt), and the factors serve as if made where it is now
+ * (to half a segment) */
 static void sym_follow(ftcas_instance* s) {
   const ftcas_model* m = s->m;
   const int n = m->sym_period, nx = m->nx;

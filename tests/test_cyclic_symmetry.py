@@ -105,8 +105,8 @@ def test_rolled_on_by_one_segment_the_tire_is_the_same(loaded):
 
 def test_kept_factors_follow_the_patch_and_the_result_stays():
     """The rt set rolling over the cleat for 0.4 s from one pressed state: with the symmetry the step keeps its
-    factors until the cleat or the start's transient wears them out (a factorisation in 15 steps instead of one in
-    4), with the hub forces as close to a 1e-12 roll as without it (0.78 against 0.76 N)."""
+    factors until the cleat or the start's transient wears them out (a factorisation in 17 steps instead of one in
+    4), with the hub forces as close to a 1e-12 roll as without it (0.48 against 0.76 N)."""
     case = prepare(PASSENGER, "rt", segments=60, shapes=3, blocks=15, strips=5, h=2.5e-4, duration=0.4)
     flat = case.tire.flat
     assert flat.symmetry is not None
@@ -117,7 +117,7 @@ def test_kept_factors_follow_the_patch_and_the_result_stays():
     ref, _, _ = other.roll(1e-12)
     steps = st_sym["steps"]
     assert steps == st_plain["steps"] == len(case.inputs)
-    # (0.066 against 0.24 factorisations a step, 3.08 against 3.04 iterations)
+    # (0.060 against 0.24 factorisations a step, 3.05 against 3.04 iterations)
     assert st_sym["factorizations"] < 0.4 * st_plain["factorizations"]
     assert st_sym["newton_iterations"] / steps < 1.05 * st_plain["newton_iterations"] / steps
 
