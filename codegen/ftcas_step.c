@@ -628,6 +628,14 @@ static double sym_phase(const ftcas_model* m, const double* u, const double* x) 
   return (fy != 0.0 || fx != 0.0 ? atan2(fy, fx) : 0.0) + extra;
 }
 
+/* the phase steps (2 pi / period each, within half a turn) from phase f to this step's */
+static double phase_steps(const ftcas_instance* s, double f) {
+  const double two_pi = 6.283185307179586;
+  double d = s->sym_phase_now - f;
+  d -= two_pi * floor(d / two_pi + 0.5);        /* into [-pi, pi) */
+  return d * s->m->sym_period / two_pi;
+}
+
 /* Kept factors for a step at another phase: the model there is the factors' one with every unknown i in the
  * place of perm^p(i), p = -(phase steps since the factorisation), so J_now[i][j] ~ J_f[pi(i)][pi(j)] and the
  * step solves J_f y = b' with b'[pi(i)] = b[i], dx[j] = y[pi(j)]: the LU's solve with its own permutation
@@ -637,14 +645,12 @@ static double sym_phase(const ftcas_model* m, const double* u, const double* x) 
 static void sym_follow(ftcas_instance* s) {
   const ftcas_model* m = s->m;
   const int n = m->sym_period, nx = m->nx;
-  const double two_pi = 6.283185307179586;
-  double d = s->sym_phase_now - s->sym_phase_f;
-  if (!isfinite(d)) return;           /* a NaN input: the step's residual reports it */
-  d -= two_pi * floor(d / two_pi + 0.5);        /* into [-pi, pi) */
-  int p = -(int)lround(d * n / two_pi);
+  const double k = phase_steps(s, s->sym_phase_f);
+  if (!isfinite(k)) return;           /* a NaN input: the step's residual reports it */
+  int p = -(int)lround(k);
   p = ((p % n) + n) % n;
-  int up = ((p - s->sym_p) % n + n) % n;
   if (p == s->sym_p) return;
+  int up = ((p - s->sym_p) % n + n) % n;
   int* restrict pi = s->sym_pi;
   if (up <= n - up) {
     for (; up > 0; --up)
@@ -672,10 +678,7 @@ static void bank_swap(ftcas_instance* s) {
 
 /* how far (in segments, 0 .. 1/2) the phase is from the nearest shift of factors made at phase f */
 static double bank_mismatch(const ftcas_instance* s, double f) {
-  const double two_pi = 6.283185307179586;
-  double d = s->sym_phase_now - f;
-  d -= two_pi * floor(d / two_pi + 0.5);
-  const double k = d * s->m->sym_period / two_pi;
+  const double k = phase_steps(s, f);
   return fabs(k - nearbyint(k));
 }
 

@@ -124,7 +124,7 @@ class CyclicSymmetry:
     ``phase_unknowns`` ({unknown's name, "array[e].variable": coefficient}: a free rim's spin angle), unknowns
     the symmetry leaves in place.
     The compiled step keeps its LU factors while the phase moves on by solving with them in the shifted
-    numbering (NewtonOptions.cyclic_reuse). Element values may differ (imperfections): only the step's cost
+    numbering (NewtonOptions.cyclic_reuse_steps). Element values may differ (imperfections): only the step's cost
     depends on how alike they are."""
     period: int
     shifts: dict[str, int]
