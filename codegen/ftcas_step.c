@@ -36,6 +36,8 @@ struct ftcas_instance {
   int* near_count;                    /* ... and how many (per array): the iterations visit these alone */
   double* act_last;                   /* per element of screened arrays: its activity when last looked at */
   unsigned char* group_head;          /* per element of screened arrays with a group bound: first of its group */
+  int* xrun_off;                      /* per array: offset into xrun, -1 when no element shares its predecessor's unknowns */
+  int* xrun;                          /* ... per element: the first element of its run of elements with the same unknowns */
   int act_valid;                      /* act_last is of the state the last accepted step ended at */
   int act_final;                      /* ... and exactly so for the far elements (far_prev): see step_once */
   int* far_off;                       /* per array: offset into far, -1 when not screened */
@@ -119,7 +121,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->group_head); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->group_head); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_inv); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
@@ -207,6 +209,36 @@ static void gather_x(ftcas_instance* s, const ftcas_array* a, int e, const doubl
   gather_values(s->grounded[a - s->m->arrays], a->xmap + (size_t)e * nx, nx, x, s->xloc);
 }
 
+/* A loop's record of what the local buffers hold: the run (xrun) of the element whose unknowns xloc holds, and
+ * whose rates vloc / aloc hold as well (-1: none). Elements of one run read the same unknowns (a tread's 15-40
+ * blocks on one belt segment), so a loop over them gathers once a run; the loop's x, v, acc stay the same */
+typedef struct {
+  int x, full;
+} gather_cache;
+
+static inline int xrun_of(const ftcas_instance* s, const ftcas_array* a, int e) {
+  const int off = s->xrun_off[a - s->m->arrays];
+  return off >= 0 ? s->xrun[off + e] : -1;
+}
+
+/* gather (the unknowns and the rates the kernel reads) unless the buffers hold element e's run already */
+static inline void gather_cached(ftcas_instance* s, const ftcas_array* a, int e, const double* x, const double* v,
+                                 const double* acc, gather_cache* gc) {
+  const int run = xrun_of(s, a, e);
+  if (run >= 0 && run == gc->full) return;
+  gather(s, a, e, x, v, acc);
+  gc->x = gc->full = run;
+}
+
+/* gather_x unless xloc holds element e's run already */
+static inline void gather_x_cached(ftcas_instance* s, const ftcas_array* a, int e, const double* x, gather_cache* gc) {
+  const int run = xrun_of(s, a, e);
+  if (run >= 0 && run == gc->x) return;
+  gather_x(s, a, e, x);
+  gc->x = run;
+  gc->full = -1;                      /* the rates are another element's */
+}
+
 static int call(ftcas_instance* s, const ftcas_array* a, int e, int which, const double* modes, double t,
                 const double* c, double* out0, double* out1) {
   const ftcas_kernel* k = &s->m->kernels[a->kernel];
@@ -245,27 +277,27 @@ typedef struct {
  * own activity check */
 static int checked_activity(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int e, group_bound* gb,
                             const double* x, const double* v, const double* acc, const double* modes, double t,
-                            const double* c, double* act);
+                            const double* c, double* act, gather_cache* gc);
 
 /* the cheap answers inline (a mode says active, or the group's bound is known and proves it out: most elements
  * a screening loop visits), the calls out of line */
 static inline int screened_activity(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int e,
                                     group_bound* gb, const double* x, const double* v, const double* acc,
-                                    const double* modes, double t, const double* c, double* act) {
+                                    const double* modes, double t, const double* c, double* act, gather_cache* gc) {
   *act = 1.0;
   if (active_by_mode(k, a, modes, e)) return FTCAS_OK;
   if (gb && gb->valid && gb->value <= 0.0) {
     *act = gb->value;
     return FTCAS_OK;
   }
-  return checked_activity(s, a, k, e, gb, x, v, acc, modes, t, c, act);
+  return checked_activity(s, a, k, e, gb, x, v, acc, modes, t, c, act, gc);
 }
 
 static int checked_activity(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int e, group_bound* gb,
                             const double* x, const double* v, const double* acc, const double* modes, double t,
-                            const double* c, double* act) {
+                            const double* c, double* act, gather_cache* gc) {
   if (gb && !gb->valid) {
-    gather_x(s, a, e, x);
+    gather_x_cached(s, a, e, x, gc);
     if (call(s, a, e, K_BOUND, modes, t, c, &gb->value, NULL))
       return fail(s, FTCAS_ERR_KERNEL, "group activity bound failed on element %s[%d]", a->name, e);
     gb->valid = 1;
@@ -274,8 +306,8 @@ static int checked_activity(ftcas_instance* s, const ftcas_array* a, const ftcas
       return FTCAS_OK;
     }
   }
-  if (k->active_rates) gather(s, a, e, x, v, acc);
-  else gather_x(s, a, e, x);
+  if (k->active_rates) gather_cached(s, a, e, x, v, acc, gc);
+  else gather_x_cached(s, a, e, x, gc);
   if (call(s, a, e, K_ACTIVE, modes, t, c, act, NULL))
     return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
   return FTCAS_OK;
@@ -388,10 +420,11 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
      * marked far, and the check at the step's end looks at it again with the others */
     const double drop = -ITERATION_DROP * k->active_margin;
     int kept = 0;
+    gather_cache gc = {-1, -1};
     gather_inputs(s, a, u);
     for (int j_visit = 0; j_visit < visits; ++j_visit) {
       const int e = near ? near[j_visit] : j_visit;
-      gather(s, a, e, x, v, acc);
+      gather_cached(s, a, e, x, v, acc, &gc);
       double act = 1.0;
       if (!active_by_mode(k, a, modes, e) && call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
@@ -441,12 +474,13 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
     } else {
       const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
       group_bound gb = {0, 0.0};
+      gather_cache gc = {-1, -1};
       gather_inputs(s, a, u);
       for (int e = 0; e < n; ++e) {
         if (heads && heads[e]) gb.valid = 0;
         if (!mark && !far[e]) continue;
         double act;
-        const int st = screened_activity(s, a, k, e, heads ? &gb : NULL, x, v, acc, modes, t, c, &act);
+        const int st = screened_activity(s, a, k, e, heads ? &gb : NULL, x, v, acc, modes, t, c, &act, &gc);
         if (st) return st;
         act_last[e] = act;
         if (mark) {
@@ -846,6 +880,30 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
         s->group_head[s->far_off[ia] + e] = !same;
       }
     }
+  }
+  /* runs of elements with the same unknowns, in arrays that have any */
+  s->xrun_off = (int*)calloc(m->narrays ? m->narrays : 1, sizeof(int));
+  {
+    size_t nrun = 0;
+    for (int ia = 0; ia < m->narrays && s->xrun_off; ++ia) {
+      const ftcas_array* a = &m->arrays[ia];
+      const int n = a->nq + a->nz + a->nw;
+      int repeats = 0;
+      for (int e = 1; e < a->count && n > 0 && !repeats; ++e)
+        repeats = memcmp(a->xmap + (size_t)e * n, a->xmap + (size_t)(e - 1) * n, sizeof(int) * n) == 0;
+      s->xrun_off[ia] = repeats ? (int)nrun : -1;
+      if (repeats) nrun += (size_t)a->count;
+    }
+    s->xrun = (int*)calloc(nrun ? nrun : 1, sizeof(int));
+    for (int ia = 0; ia < m->narrays && s->xrun_off && s->xrun; ++ia) {
+      const ftcas_array* a = &m->arrays[ia];
+      const int n = a->nq + a->nz + a->nw, off = s->xrun_off[ia];
+      if (off < 0) continue;
+      for (int e = 0; e < a->count; ++e)
+        s->xrun[off + e] = e > 0 && memcmp(a->xmap + (size_t)e * n, a->xmap + (size_t)(e - 1) * n, sizeof(int) * n) == 0
+                               ? s->xrun[off + e - 1] : e;
+    }
+    if (!s->xrun_off || !s->xrun) ok = 0;
   }
   /* arrays whose inactive elements add nothing to the global outputs: with only those recorded, the
    * output kernel is skipped where the (cheaper) activity check says inactive */
@@ -1256,10 +1314,11 @@ static int update_modes_(ftcas_instance* s, double h, int skip_far) {
     const ftcas_array* a = &m->arrays[ia];
     if (!a->nmode || a->role == 2) continue;   /* a fused array reads its member's modes, which it updates */
     const int off = skip_far ? s->far_off[ia] : -1;
+    gather_cache gc = {-1, -1};
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
       if (off >= 0 && s->far[off + e] && s->far_prev[off + e]) continue;
-      gather(s, a, e, s->x, s->v, s->acc);
+      gather_cached(s, a, e, s->x, s->v, s->acc, &gc);
       if (call(s, a, e, K_UPDATE, s->modes, s->t, c, s->yloc, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "mode update failed on %s[%d]", a->name, e);
       double* me = s->modes + a->mode_off + (size_t)e * a->nmode;
@@ -1505,6 +1564,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
      * reads no modes (the update after the step changed them) */
     const double* final_act = hint && s->act_final && !kk->active_reads_modes ? s->act_last + s->far_off[ia] : NULL;
     group_bound gb = {0, 0.0};
+    gather_cache gc = {-1, -1};
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
       if (heads && heads[e]) gb.valid = 0;
@@ -1514,7 +1574,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
           act = active_by_mode(kk, a, s->modes, e) ? 1.0 : final_act[e];
         } else {
           const int st = screened_activity(s, a, kk, e, heads ? &gb : NULL, s->x, s->v, s->acc, s->modes, s->t,
-                                           NULL, &act);
+                                           NULL, &act, &gc);
           if (st) return st;
         }
         if (!(act > 0.0)) {
@@ -1524,7 +1584,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
           continue;
         }
       }
-      gather(s, a, e, s->x, s->v, s->acc);
+      gather_cached(s, a, e, s->x, s->v, s->acc, &gc);
       double* out = s->yloc;
       if (call(s, a, e, K_OUTPUT, s->modes, s->t, NULL, out, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d]", a->name, e);
