@@ -257,7 +257,7 @@ def export_fmu(tire, path, fmi_version: int = 2, model_identifier: str | None = 
                internal_step: float = DEFAULT_INTERNAL_STEP) -> Path:
     """Write ``tire`` as a co-simulation FMU (FMI ``fmi_version`` 2 or 3) to ``path``; returns the path.
 
-    The binary is compiled with gcc ``-shared -fPIC -std=c99`` and ``$FTCAS_OPT`` (default ``-O2``) through
+    The binary is compiled with gcc ``-shared -fPIC -std=c99`` and ``$FTCAS_OPT`` (default ``-O3``) through
     the content-hash cache of :func:`ftcas.runtime.build.build_shared`. ``road_spec`` only labels the
     road (the road itself is ``tire.road``, compiled into the tread kernels).
     """

@@ -57,7 +57,7 @@ def register(subparsers) -> None:
                        description="Flatten, C generation and compile time (cache bypassed: a fresh FTCAS_CACHE) "
                                    "of the ring of masses at each segment count, the generated source size, and "
                                    "whether the sources are identical across counts. The -O level is $FTCAS_OPT "
-                                   "(default -O2).")
+                                   "(default -O3).")
     c.add_argument("--counts", type=int_list, default=[60, 360], metavar="N,N,...",
                    help="segment counts (default 60,360)")
     add_json_flag(c)
@@ -468,6 +468,7 @@ def run_mpc(args: argparse.Namespace) -> int:
     import numpy as np
 
     from ftcas.ocp.mpc import MpcController, time_solves
+    from ftcas.runtime.build import optimisation_flag
     from ftcas.road import FlatRoad
     from ftcas.vehicle.setups import QuarterCarData, quarter_car
 
@@ -495,7 +496,7 @@ def run_mpc(args: argparse.Namespace) -> int:
     diff = max(abs(ctrl.solve(p, None, compiled)["command"] - ctrl.solve(p)["command"]) for p in params[:20])
     out = {"horizon_steps": args.horizon, "control_period_ms": 10.0, "variables": ctrl.n_w,
            "generated_c": generated, "casadi_interpreted": python, "max_command_difference_n": diff,
-           "opt": os.environ.get("FTCAS_OPT", "-O2"), "machine": _machine()}
+           "opt": optimisation_flag(), "machine": _machine()}
     if args.json:
         print_json(out)
         return 0

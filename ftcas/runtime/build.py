@@ -17,9 +17,12 @@ from ..errors import FtcasError
 
 # -fno-semantic-interposition: in a shared library, calls to its own global functions (CasADi's helpers such
 # as casadi_sq) go through the PLT and are never inlined unless the library promises not to be interposed
-# (7 % of a tire's step)
-DEFAULT_FLAGS = ("-O2", "-fPIC", "-shared", "-std=c99", "-Wall", "-Wno-unused-variable",
-                 "-Wno-unused-parameter", "-Wno-unused-but-set-variable", "-fno-fast-math", "-fno-semantic-interposition")
+# (7 % of a tire's step). -O3 and -fno-math-errno (sqrt inline, no errno to set: the step tests for NaN itself)
+# keep IEEE arithmetic, so the same bits as -O2 (or -O1, the tests'), some 3-5 % faster a tire's step (fifteenth
+# session: rt 130 -> 125 us, standard 339 -> 332)
+DEFAULT_FLAGS = ("-O3", "-fPIC", "-shared", "-std=c99", "-Wall", "-Wno-unused-variable",
+                 "-Wno-unused-parameter", "-Wno-unused-but-set-variable", "-fno-fast-math", "-fno-math-errno",
+                 "-fno-semantic-interposition")
 
 
 class BuildError(FtcasError, RuntimeError):
@@ -43,7 +46,7 @@ def cache_dir() -> Path:
 
 def optimisation_flag() -> str:
     """-O level; tests set FTCAS_OPT=-O1 to keep compile time down."""
-    return os.environ.get("FTCAS_OPT", "-O2")
+    return os.environ.get("FTCAS_OPT", "-O3")
 
 
 def compiler() -> str:
