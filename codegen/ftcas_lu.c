@@ -364,7 +364,7 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
 /* two lanes at a time (SSE2 on x86-64, NEON on AArch64, scalar pairs elsewhere): the same products and
  * partial sums in the same order as the scalar loop below, so the same bits */
 typedef double ftcas_v2 __attribute__((vector_size(16), aligned(8)));
-static inline double chunk_dot(const double* val, const int* col, int c0, int c1, const double* work, double s) {
+static inline double chunk_dot2(const double* val, const int* col, int c0, int c1, const double* work, double s) {
   ftcas_v2 s01 = {0.0, 0.0}, s23 = {0.0, 0.0};
   for (int c = c0; c < c1; ++c) {
     const double* v = val + FTCAS_LU_CHUNK * c;
@@ -374,8 +374,24 @@ static inline double chunk_dot(const double* val, const int* col, int c0, int c1
   }
   return s - ((s01[0] + s01[1]) + (s23[0] + s23[1]));
 }
+#if defined(__x86_64__) && !defined(__clang__) && !defined(FTCAS_NO_AVX2)
+/* On x86-64, the solve also in an AVX2 build, taken where the processor has it (ftcas_lu_solve_planned_in): a
+ * chunk loaded and multiplied at once, in the same order of operations, so the same bits (ISO C mode, -std=c99,
+ * contracts no a * b + c into fused multiply-adds, and AVX2 has none). Rolling tire, one instance: 1.5-3 %
+ * faster a step (the solves are some 17 % of it, three a step; the AVX2 solve alone: 8.4 against 8.7 us on
+ * the rt set's pattern. A four-lane vector in the default build, two SSE2 operations, took 15 us; the solve
+ * was no faster with two partial sums a lane, nor with the entries of up to 16 rows just solved taken one by
+ * one instead of the nearest alone: fifteenth session) */
+#define FTCAS_SOLVE_AVX2 1
+typedef double ftcas_v4 __attribute__((vector_size(32), aligned(8)));
+static inline double chunk_dot4(const double* val, const int* col, int c0, int c1, const double* work, double s) {
+  ftcas_v4 sum = {0.0, 0.0, 0.0, 0.0};
+  for (int c = c0; c < c1; ++c) sum += *(const ftcas_v4*)(val + FTCAS_LU_CHUNK * c) * *(const ftcas_v4*)(work + col[c]);
+  return s - ((sum[0] + sum[1]) + (sum[2] + sum[3]));
+}
+#endif
 #else
-static inline double chunk_dot(const double* val, const int* col, int c0, int c1, const double* work, double s) {
+static inline double chunk_dot2(const double* val, const int* col, int c0, int c1, const double* work, double s) {
   double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
   for (int c = c0; c < c1; ++c) {
     const double* v = val + FTCAS_LU_CHUNK * c;
@@ -394,8 +410,21 @@ void ftcas_lu_solve_planned(const ftcas_lu_pattern* p, const int* plan, const do
   ftcas_lu_solve_planned_in(p, p->perm, plan, lu, inv_pivot, b, work);
 }
 
-void ftcas_lu_solve_planned_in(const ftcas_lu_pattern* p, const int* perm, const int* plan, const double* lu,
-                               const double* inv_pivot, double* b, double* work) {
+#ifdef FTCAS_SOLVE_AVX2
+#define CHUNK_DOT(...) (wide ? chunk_dot4(__VA_ARGS__) : chunk_dot2(__VA_ARGS__))
+#else
+#define CHUNK_DOT(...) chunk_dot2(__VA_ARGS__)
+#endif
+#ifdef __GNUC__
+#define FTCAS_ALWAYS_INLINE __attribute__((always_inline))
+#else
+#define FTCAS_ALWAYS_INLINE
+#endif
+/* the solve, with four-lane chunks where wide (inlined into a build of each kind) */
+static inline FTCAS_ALWAYS_INLINE void solve_in(const ftcas_lu_pattern* p, const int* perm, const int* plan,
+                                                const double* lu, const double* inv_pivot, double* b, double* work,
+                                                int wide) {
+  (void)wide;
   const int n = p->n;
   const int* sol_ptr = plan + sol_ptr_at(n);
   const int* sol_col = plan + ops_at(n) + plan[n];
@@ -404,11 +433,11 @@ void ftcas_lu_solve_planned_in(const ftcas_lu_pattern* p, const int* perm, const
   for (int i = 0; i < n; ++i) work[i] = b[perm[i]];
   if (n >= FTCAS_LU_CHUNK) {
     for (int i = 0; i < n; ++i) {
-      const double s = chunk_dot(val, sol_col, sol_ptr[2 * i], sol_ptr[2 * i + 1], work, work[i]);
+      const double s = CHUNK_DOT(val, sol_col, sol_ptr[2 * i], sol_ptr[2 * i + 1], work, work[i]);
       work[i] = i > 0 ? s - near[2 * i] * work[i - 1] : s;
     }
     for (int i = n - 1; i >= 0; --i) {
-      const double s = chunk_dot(val, sol_col, sol_ptr[2 * i + 1], sol_ptr[2 * i + 2], work, work[i]);
+      const double s = CHUNK_DOT(val, sol_col, sol_ptr[2 * i + 1], sol_ptr[2 * i + 2], work, work[i]);
       work[i] = (i + 1 < n ? s - near[2 * i + 1] * work[i + 1] : s) * inv_pivot[i];
     }
   } else {                            /* smaller than a chunk: the factors as they lie */
@@ -420,4 +449,24 @@ void ftcas_lu_solve_planned_in(const ftcas_lu_pattern* p, const int* perm, const
     }
   }
   for (int i = 0; i < n; ++i) b[perm[i]] = work[i];
+}
+#undef CHUNK_DOT
+
+#ifdef FTCAS_SOLVE_AVX2
+__attribute__((target("avx2"))) static void solve_in_avx2(const ftcas_lu_pattern* p, const int* perm,
+                                                          const int* plan, const double* lu,
+                                                          const double* inv_pivot, double* b, double* work) {
+  solve_in(p, perm, plan, lu, inv_pivot, b, work, 1);
+}
+#endif
+
+void ftcas_lu_solve_planned_in(const ftcas_lu_pattern* p, const int* perm, const int* plan, const double* lu,
+                               const double* inv_pivot, double* b, double* work) {
+#ifdef FTCAS_SOLVE_AVX2
+  if (__builtin_cpu_supports("avx2")) {
+    solve_in_avx2(p, perm, plan, lu, inv_pivot, b, work);
+    return;
+  }
+#endif
+  solve_in(p, perm, plan, lu, inv_pivot, b, work, 0);
 }

@@ -462,19 +462,21 @@ def test_planned_factors_equal_plain_ones(lu_library):
         np.testing.assert_allclose(planned.solve(b), plain.solve(b), rtol=1e-11, atol=1e-13)
 
 
-def test_two_lane_solve_gives_the_scalar_loops_bits(lu_library):
-    """The planned solve's row sums run two lanes at a time where the compiler has vector types (GCC, Clang):
-    the same products and partial sums in the same order as the scalar loop, so the same bits, on a tire's
-    ring pattern and a scattered one."""
+def test_vector_solves_give_the_scalar_loops_bits(lu_library):
+    """The planned solve's row sums run two lanes at a time where the compiler has vector types (GCC, Clang),
+    four in the AVX2 build an x86-64 processor with AVX2 runs: the same products and partial sums in the same
+    order as the scalar loop, so the same bits, on a tire's ring pattern and a scattered one."""
     scalar_library = _lu_library("-DFTCAS_NO_VECTOR")
+    two_lane_library = _lu_library("-DFTCAS_NO_AVX2")
     rng = np.random.default_rng(11)
     A, mask = random_dominant(rng, 60, 0.08)
     for n, indptr, indices in (ring_pattern(80, 11), (60, *csr_of(mask, rng, shuffle=True))):
         A, pat, a = _dominant_on(rng, n, indptr, indices)
-        vector, scalar = LU((lu_library, "planned"), pat), LU((scalar_library, "planned"), pat)
-        assert vector.factor(a)[0] == scalar.factor(a)[0] == FTCAS_LU_OK
+        vector, two_lane, scalar = (LU((lib, "planned"), pat) for lib in (lu_library, two_lane_library, scalar_library))
+        assert vector.factor(a)[0] == two_lane.factor(a)[0] == scalar.factor(a)[0] == FTCAS_LU_OK
         for _ in range(3):
             b = rng.normal(size=n)
             x = vector.solve(b)
             assert np.array_equal(x, scalar.solve(b))
+            assert np.array_equal(x, two_lane.solve(b))
             np.testing.assert_allclose(A @ x, b, rtol=1e-10, atol=1e-12)
