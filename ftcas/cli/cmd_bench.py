@@ -169,7 +169,7 @@ def run_compile(args: argparse.Namespace) -> int:
         sources = library_sources(flat)
         t3 = time.perf_counter()
         with fresh_cache():
-            result = build_shared(sources, f"ftcas_{flat.name}")
+            result = build_shared(sources, f"ftcas_{flat.name}", host_only=True)
         t4 = time.perf_counter()
         if result.cached:       # cannot happen with an empty cache; guards the measurement
             raise RuntimeError("bench compile: the library came from the cache")

@@ -7,10 +7,13 @@ from __future__ import annotations
 
 import hashlib
 import os
+import platform
 import shutil
 import subprocess
+import sys
 import tempfile
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 from ..errors import FtcasError
@@ -49,6 +52,26 @@ def optimisation_flag() -> str:
     return os.environ.get("FTCAS_OPT", "-O3")
 
 
+@lru_cache(maxsize=None)
+def host_flags() -> tuple[str, ...]:
+    """Instruction-set flags for libraries that run on this machine alone (the simulation's, loaded here), never
+    for those that travel (FMUs, exported sources): -mavx2 on an x86-64 Linux processor that has AVX2. The same
+    bits as the portable build: C in ISO mode (-std=c99) contracts no a * b + c into fused multiply-adds, and
+    -mavx2 brings none; the kernels' vector code then takes four lanes (fifteenth session: a rolling tire's step
+    3.5-4.5 % faster). FTCAS_PORTABLE=1 leaves it out."""
+    if os.environ.get("FTCAS_PORTABLE") == "1" or not sys.platform.startswith("linux") \
+            or platform.machine() not in ("x86_64", "AMD64"):
+        return ()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    return ("-mavx2",) if "avx2" in line.split() else ()
+    except OSError:
+        pass
+    return ()
+
+
 def compiler() -> str:
     cc = os.environ.get("CC", "cc")
     if shutil.which(cc) is None:
@@ -57,16 +80,18 @@ def compiler() -> str:
 
 
 def build_shared(sources: dict[str, str], name: str, include_dirs: tuple[Path, ...] = (),
-                 extra_flags: tuple[str, ...] = ()) -> BuildResult:
+                 extra_flags: tuple[str, ...] = (), host_only: bool = False) -> BuildResult:
     """Compile ``sources`` (file name -> C text) into ``<cache>/<name>-<hash>.so``.
 
     Returns the library path and whether it came from the cache. Header files among
-    ``sources`` are written next to the C files but not compiled on their own.
+    ``sources`` are written next to the C files but not compiled on their own. ``host_only``: the
+    library runs on this machine alone, so it may use this processor's instruction set (host_flags).
     """
     import time
 
     cc = compiler()
-    flags = [f for f in DEFAULT_FLAGS if not f.startswith("-O")] + [optimisation_flag(), *extra_flags]
+    flags = [f for f in DEFAULT_FLAGS if not f.startswith("-O")] + [optimisation_flag(), *extra_flags,
+                                                                     *(host_flags() if host_only else ())]
     digest = hashlib.sha256()
     for fname in sorted(sources):
         digest.update(fname.encode())

@@ -228,7 +228,7 @@ class CompiledModel:
 def compile_model(flat: FlatModel) -> CompiledModel:
     """Generate, compile (or take from the cache) and load the C of ``flat``."""
     from ftcas.generators.c_kernels import library_sources
-    result = build_shared(library_sources(flat), f"ftcas_{flat.name}")
+    result = build_shared(library_sources(flat), f"ftcas_{flat.name}", host_only=True)
     return CompiledModel(flat, result.library, result.cached, result.seconds)
 
 
