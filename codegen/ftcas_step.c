@@ -1140,13 +1140,33 @@ int ftcas_static(ftcas_instance* s, int max_iter) {
               max_iter, var_name(m, worst, buf, sizeof buf));
 }
 
+/* Newmark's scheme (alpha_f = alpha_m = 0, the default) evaluates at the step's end itself: x, v, acc stand for
+ * xa, va, acc_m, which alpha_point leaves alone */
+static int alpha_at_end(const ftcas_model* m) { return m->alpha_f == 0.0 && m->alpha_m == 0.0; }
+
 /* accelerations, velocities and rates at n+1 from the unknown x (Newmark relations), and the point the alpha
- * scheme evaluates at, xa, va, acc_m, in one pass: no pointer of the instance aliases another, which lets the
- * compiler take two entries at a time */
+ * scheme evaluates at, xa, va, acc_m (not at the step's end: alpha_at_end), in one pass: no pointer of the
+ * instance aliases another, which lets the compiler take two entries at a time */
 static void alpha_point(ftcas_instance* s, double h) {
   const ftcas_model* m = s->m;
   const int nq = m->nq, nqz = m->nq + m->nz, nx = m->nx;
   const double b = m->beta, g = m->gamma, af = m->alpha_f, am = m->alpha_m;
+  if (alpha_at_end(m)) {
+    const double* restrict x = s->x;
+    const double* restrict x_old = s->x_old;
+    const double* restrict v_old = s->v_old;
+    const double* restrict acc_old = s->acc_old;
+    double* restrict v = s->v;
+    double* restrict acc = s->acc;
+    const double inv_bhh = 1.0 / (b * h * h), inv_gh = 1.0 / (g * h), acc_keep = 0.5 / b - 1.0;
+    for (int i = 0; i < nq; ++i) {
+      const double a = (x[i] - x_old[i] - h * v_old[i]) * inv_bhh - acc_keep * acc_old[i];
+      acc[i] = a;
+      v[i] = v_old[i] + h * ((1.0 - g) * acc_old[i] + g * a);
+    }
+    for (int i = nq; i < nqz; ++i) acc[i] = (x[i] - x_old[i] - h * (1.0 - g) * acc_old[i]) * inv_gh;
+    return;
+  }
   const double* restrict x = s->x;
   const double* restrict x_old = s->x_old;
   const double* restrict v_old = s->v_old;
@@ -1355,6 +1375,11 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   const double c[6] = {1.0 - af, (1.0 - af) * g / (b * h), c_mass, 1.0 - af, 1.0 - af, h};
   const double t_a = s->t + (1.0 - af) * h;
   double* ua = s->ua;
+  /* where the iterations evaluate: the alpha point (alpha_at_end: the step's end) */
+  const int at_end = alpha_at_end(m);
+  const double* xe = at_end ? s->x : s->xa;
+  const double* ve = at_end ? s->v : s->va;
+  const double* ae = at_end ? s->acc : s->acc_m;
   int st, worst = -1;
 
   memcpy(s->x_old, s->x, sizeof(double) * nx);
@@ -1377,7 +1402,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   int n_far = 0;
   if (!s->no_screening) {
     alpha_point(s, h);
-    if ((st = screen(s, 1, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, &n_far))) {
+    if ((st = screen(s, 1, xe, ve, ae, ua, s->modes, t_a, c, &n_far))) {
       restore(s);
       return st;
     }
@@ -1415,14 +1440,14 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
   for (int it = 1; it <= m->newton_max_iter; ++it) {
     alpha_point(s, h);
     double* jac = fresh ? s->jac : NULL;
-    if ((st = assemble(s, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, s->r, jac))) { exhausted = 0; break; }
-    add_inertia(s, s->acc_m, c_mass, c_cap, s->r, jac);
+    if ((st = assemble(s, xe, ve, ae, ua, s->modes, t_a, c, s->r, jac))) { exhausted = 0; break; }
+    add_inertia(s, ae, c_mass, c_cap, s->r, jac);
     /* factors that stopped serving far from their own phase are kept as the other set (they serve there),
      * factors that did so near it are stale (the state moved on: a cleat) and are replaced */
     if (fresh && s->sym_on && s->lu_h == h && bank_mismatch(s, s->sym_phase_f) > 0.25) bank_swap(s);
     if (fresh && (st = factor(s, t_a))) { exhausted = 0; break; }
     if (fresh) s->lu_h = h;
-    if (m->newton_fix_rows && !fresh && !s->fix_built && (st = fix_rows_build(s, s->xa, s->va, s->acc_m, ua, t_a, c, c_cap))) {
+    if (m->newton_fix_rows && !fresh && !s->fix_built && (st = fix_rows_build(s, xe, ve, ae, ua, t_a, c, c_cap))) {
       exhausted = 0;
       break;
     }
@@ -1470,7 +1495,7 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
       /* did a screened element come into action after all? then redo the step looking at everyone */
       int woke = 0;
       s->screening = 0;
-      if ((st = screen(s, 0, s->xa, s->va, s->acc_m, ua, s->modes, t_a, c, &woke))) { exhausted = 0; break; }
+      if ((st = screen(s, 0, xe, ve, ae, ua, s->modes, t_a, c, &woke))) { exhausted = 0; break; }
       if (woke) {
         s->stats.screening_redos++;
         restore(s);
