@@ -35,6 +35,7 @@ struct ftcas_instance {
   int* near;                          /* per screened array, from far_off: the elements not far, in order ... */
   int* near_count;                    /* ... and how many (per array): the iterations visit these alone */
   double* act_last;                   /* per element of screened arrays: its activity when last looked at */
+  unsigned char* y_zeroed;            /* ... its vanishing outputs in y_all are zeros (ftcas_outputs) */
   unsigned char* group_head;          /* per element of screened arrays with a group bound: first of its group */
   int* xrun_off;                      /* per array: offset into xrun, -1 when no element shares its predecessor's unknowns */
   int* xrun;                          /* ... per element: the first element of its run of elements with the same unknowns */
@@ -121,7 +122,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->group_head); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_inv); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
@@ -863,6 +864,8 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     s->near_count = (int*)calloc(m->narrays ? m->narrays : 1, sizeof(int));
     if (!s->near || !s->near_count) ok = 0;
     s->act_last = dalloc(nfar, &ok);
+    s->y_zeroed = (unsigned char*)calloc(nfar ? nfar : 1, 1);
+    if (!s->y_zeroed) ok = 0;
     /* groups of a group bound: consecutive elements with the same local variables and bound parameters */
     s->group_head = (unsigned char*)calloc(nfar ? nfar : 1, 1);
     if (!s->group_head) ok = 0;
@@ -1588,6 +1591,8 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     /* the far elements' activity as the step's end check found it, at this very state, where the activity
      * reads no modes (the update after the step changed them) */
     const double* final_act = hint && s->act_final && !kk->active_reads_modes ? s->act_last + s->far_off[ia] : NULL;
+    /* (with hint, the outputs go to y_all, which keeps them: an inactive element's zeros are written once) */
+    unsigned char* zeroed = hint ? s->y_zeroed + s->far_off[ia] : NULL;
     group_bound gb = {0, 0.0};
     gather_cache gc = {-1, -1};
     gather_inputs(s, a, s->u);
@@ -1603,12 +1608,16 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
           if (st) return st;
         }
         if (!(act > 0.0)) {
-          double* ye = yy + a->y_off + (size_t)e * a->ny;
-          for (int j = 0; j < a->ny; ++j)
-            if (kk->vanishing[j]) ye[j] = 0.0;
+          if (!zeroed[e]) {
+            double* ye = yy + a->y_off + (size_t)e * a->ny;
+            for (int j = 0; j < a->ny; ++j)
+              if (kk->vanishing[j]) ye[j] = 0.0;
+            zeroed[e] = 1;
+          }
           continue;
         }
       }
+      if (zeroed) zeroed[e] = 0;      /* written below */
       gather_cached(s, a, e, s->x, s->v, s->acc, &gc);
       double* out = s->yloc;
       if (call(s, a, e, K_OUTPUT, s->modes, s->t, NULL, out, NULL))
