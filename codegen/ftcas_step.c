@@ -1154,14 +1154,15 @@ static void alpha_point(ftcas_instance* s, double h) {
   const ftcas_model* m = s->m;
   const int nq = m->nq, nqz = m->nq + m->nz, nx = m->nx;
   const double b = m->beta, g = m->gamma, af = m->alpha_f, am = m->alpha_m;
+  const double* restrict x = s->x;
+  const double* restrict x_old = s->x_old;
+  const double* restrict v_old = s->v_old;
+  const double* restrict acc_old = s->acc_old;
+  double* restrict v = s->v;
+  double* restrict acc = s->acc;
+  /* reciprocals once instead of two divisions an unknown (GCC keeps divisions without -ffast-math) */
+  const double inv_bhh = 1.0 / (b * h * h), inv_gh = 1.0 / (g * h), acc_keep = 0.5 / b - 1.0;
   if (alpha_at_end(m)) {
-    const double* restrict x = s->x;
-    const double* restrict x_old = s->x_old;
-    const double* restrict v_old = s->v_old;
-    const double* restrict acc_old = s->acc_old;
-    double* restrict v = s->v;
-    double* restrict acc = s->acc;
-    const double inv_bhh = 1.0 / (b * h * h), inv_gh = 1.0 / (g * h), acc_keep = 0.5 / b - 1.0;
     for (int i = 0; i < nq; ++i) {
       const double a = (x[i] - x_old[i] - h * v_old[i]) * inv_bhh - acc_keep * acc_old[i];
       acc[i] = a;
@@ -1170,17 +1171,9 @@ static void alpha_point(ftcas_instance* s, double h) {
     for (int i = nq; i < nqz; ++i) acc[i] = (x[i] - x_old[i] - h * (1.0 - g) * acc_old[i]) * inv_gh;
     return;
   }
-  const double* restrict x = s->x;
-  const double* restrict x_old = s->x_old;
-  const double* restrict v_old = s->v_old;
-  const double* restrict acc_old = s->acc_old;
-  double* restrict v = s->v;
-  double* restrict acc = s->acc;
   double* restrict xa = s->xa;
   double* restrict va = s->va;
   double* restrict acc_m = s->acc_m;
-  /* reciprocals once instead of two divisions an unknown (GCC keeps divisions without -ffast-math) */
-  const double inv_bhh = 1.0 / (b * h * h), inv_gh = 1.0 / (g * h), acc_keep = 0.5 / b - 1.0;
   for (int i = 0; i < nq; ++i) {
     const double a = (x[i] - x_old[i] - h * v_old[i]) * inv_bhh - acc_keep * acc_old[i];
     const double vi = v_old[i] + h * ((1.0 - g) * acc_old[i] + g * a);

@@ -6,6 +6,8 @@ segments. The hand-written step driver and sparse LU in ``codegen/`` are compile
 """
 from __future__ import annotations
 
+import re
+
 import casadi as ca
 
 from ftcas.codegen import SOURCE_DIR, source
@@ -23,7 +25,7 @@ def kernel_source(model: FlatModel) -> str:
     for kernel in model.c_kernels:
         for fn in kernel.c_functions():     # p extended by the parameter-only values (Kernel.c_params)
             cg.add(fn)
-    body = _inline_min_max(cg.dump())
+    body = _shared_reciprocals(_inline_min_max(cg.dump()))
     table = ['', '#include "ftcas_runtime.h"', '']
     rows = []
     for i, kernel in enumerate(model.c_kernels):
@@ -81,6 +83,67 @@ def _inline_min_max(body: str) -> str:
     for name in ("fmax", "fmin"):
         rest = rest.replace(f"return {name}(x, y);", f"return ftcas_{name}(x, y);")
     return head + sep + _MIN_MAX + rest
+
+
+# one CasADi operation a line: "a07=(a02/a01);", every variable an a<number> local of its function
+_DIV = re.compile(r"^(\s*)(a\d+)=\((a\d+)/(a\d+)\);$")
+_ASSIGN = re.compile(r"^\s*(a\d+)=")
+
+
+def _shared_reciprocals(body: str) -> str:
+    """Each generated function's divisions by one value (a variable between two of its assignments) made a
+    reciprocal and products where there are two or more: x / d -> x * (1 / d), the same arithmetic with other
+    rounding. The kernels' gradients divide by the same norms many times (a tread block's residual 32
+    divisions, ten by one length; 1036 in the rt set's kernels, 397 after) and GCC keeps every division
+    without -freciprocal-math, which would do the same but only where a build has the flag (the exported
+    Makefile, a user's CFLAGS): here every build computes the same bits. rt set 3-4 % faster a step, the
+    standard set the same (fifteenth session); the hub forces 1e-9 N from the divisions' ones."""
+    lines = body.split("\n")
+    out = []
+    i = 0
+    while i < len(lines):
+        out.append(lines[i])
+        if lines[i].startswith("static int casadi_f") and lines[i].rstrip().endswith("{"):
+            j = i + 1
+            while j < len(lines) and lines[j] != "}":
+                j += 1
+            out.extend(_function_reciprocals(lines[i + 1:j]))
+            i = j
+            continue
+        i += 1
+    return "\n".join(out)
+
+
+def _function_reciprocals(lines: list[str]) -> list[str]:
+    """One function body's lines with its shared divisions as products (_shared_reciprocals)."""
+    def divisions(emit: dict | None):
+        version, count, shown = {}, {}, []
+        for line in lines:
+            m = _DIV.match(line)
+            key = (m.group(4), version.get(m.group(4), 0)) if m else None
+            if key is not None:
+                count[key] = count.get(key, 0) + 1
+            if emit is not None and key is not None and key in emit["shared"]:
+                indent, dst, num, den = m.groups()
+                if key not in emit["recip"]:
+                    emit["recip"][key] = f"r{len(emit['recip']):02d}"
+                    shown.append(f"{indent}{emit['recip'][key]}=(1./{den});")
+                shown.append(f"{indent}{dst}=({num}*{emit['recip'][key]});")
+            elif emit is not None:
+                shown.append(line)
+            a = _ASSIGN.match(line)
+            if a:                          # a later division by it divides by another value
+                version[a.group(1)] = version.get(a.group(1), 0) + 1
+        return count, shown
+
+    count, _ = divisions(None)
+    shared = {key for key, n in count.items() if n >= 2}
+    if not shared:
+        return lines
+    emit = {"shared": shared, "recip": {}}
+    _, shown = divisions(emit)
+    names = sorted(emit["recip"].values())
+    return ["  casadi_real " + ", ".join(names[k:k + 12]) + ";" for k in range(0, len(names), 12)] + shown
 
 
 def library_sources(model: FlatModel) -> dict[str, str]:

@@ -556,3 +556,35 @@ def test_kernel_source_calls_the_inline_min_max():
     src = kernel_source(s.flatten())
     assert "return ftcas_fmax(x, y);" in src and "return ftcas_fmin(x, y);" in src
     assert "return fmax(" not in src and "return fmin(" not in src
+
+
+def test_shared_reciprocals_follow_each_value_between_its_assignments():
+    """Divisions by one value, two or more in a generated function, become a reciprocal and products
+    (generators/c_kernels.py); a variable assigned again between divisions by it is another value, and a value
+    divided by once keeps its division."""
+    from ftcas.generators.c_kernels import _shared_reciprocals
+
+    body = "\n".join([
+        "static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {",
+        "  casadi_real a00, a01, a02, a03;",
+        "  a00=arg[0]? arg[0][0] : 0;",
+        "  a01=arg[0]? arg[0][1] : 0;",
+        "  a02=(a00/a01);",
+        "  a03=(a02/a01);",
+        "  a01=(a00+a01);",
+        "  a00=(a02/a01);",
+        "  a03=(a02/a03);",
+        "  a00=(a00/a03);",
+        "  if (res[0]!=0) res[0][0]=a00;",
+        "  return 0;",
+        "}",
+        ""])
+    out = _shared_reciprocals(body).split("\n")
+    assert out[1] == "  casadi_real r00;"
+    assert out[5:9] == ["  r00=(1./a01);", "  a02=(a00*r00);", "  a03=(a02*r00);", "  a01=(a00+a01);"]
+    assert out[9] == "  a00=(a02/a01);"             # the new a01: divided by once
+    # a03 divides once and is the quotient: the next division is by the new a03, once
+    assert out[10:13] == ["  a03=(a02/a03);", "  a00=(a00/a03);", "  if (res[0]!=0) res[0][0]=a00;"]
+    assert out[-3:] == ["  return 0;", "}", ""]
+    # the Maxwell arm's kernel has one, which test_c_residual_matches_casadi and the Jacobian test check in C
+    assert "=(1./" in kernel_source(standard_linear_solid().flatten())
