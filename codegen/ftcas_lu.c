@@ -378,8 +378,9 @@ static inline double chunk_dot2(const double* val, const int* col, int c0, int c
 /* On x86-64, the solve also in an AVX2 build, taken where the processor has it (ftcas_lu_solve_planned_in): a
  * chunk loaded and multiplied at once, in the same order of operations, so the same bits (ISO C mode, -std=c99,
  * contracts no a * b + c into fused multiply-adds, and AVX2 has none). Rolling tire, one instance: 1.5-3 %
- * faster a step (the solves are some 17 % of it, three a step; the AVX2 solve alone: 8.4 against 8.7 us on
- * the rt set's pattern. A four-lane vector in the default build, two SSE2 operations, took 15 us; the solve
+ * faster a step (the solves are some 17 % of it, three a step; the solve alone: 8.3 against 9.2 us on the rt
+ * set's pattern, 21.3 against 24.3 on the standard one. A four-lane vector in the default build, two SSE2
+ * operations, took 15 us; the solve
  * was no faster with two partial sums a lane, nor with the entries of up to 16 rows just solved taken one by
  * one instead of the nearest alone: fifteenth session) */
 #define FTCAS_SOLVE_AVX2 1

@@ -210,6 +210,12 @@ static void gather_x(ftcas_instance* s, const ftcas_array* a, int e, const doubl
   gather_values(s->grounded[a - s->m->arrays], a->xmap + (size_t)e * nx, nx, x, s->xloc);
 }
 
+/* 1 if element e > 0 of array a has the same local unknowns as element e - 1 (also where it has none) */
+static int same_unknowns_as_previous(const ftcas_array* a, int e) {
+  const int n = a->nq + a->nz + a->nw;
+  return e > 0 && (n == 0 || memcmp(a->xmap + (size_t)e * n, a->xmap + (size_t)(e - 1) * n, sizeof(int) * n) == 0);
+}
+
 /* A loop's record of what the local buffers hold: the run (xrun) of the element whose unknowns xloc holds, and
  * whose rates vloc / aloc hold as well (-1: none). Elements of one run read the same unknowns (a tread's 15-40
  * blocks on one belt segment), so a loop over them gathers once a run; the loop's x, v, acc stay the same */
@@ -873,9 +879,8 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
       const ftcas_array* a = &m->arrays[ia];
       const ftcas_kernel* kk = &m->kernels[a->kernel];
       if (s->far_off[ia] < 0 || !kk->bound) continue;
-      const int n = a->nq + a->nz + a->nw;
       for (int e = 0; e < a->count; ++e) {
-        int same = e > 0 && memcmp(a->xmap + (size_t)e * n, a->xmap + (size_t)(e - 1) * n, sizeof(int) * n) == 0;
+        int same = same_unknowns_as_previous(a, e);
         for (int j = 0; j < kk->nbound_params && same; ++j) {
           const int p = kk->bound_params[j];
           same = a->params[(size_t)e * a->np + p] == a->params[(size_t)(e - 1) * a->np + p];
@@ -890,21 +895,17 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     size_t nrun = 0;
     for (int ia = 0; ia < m->narrays && s->xrun_off; ++ia) {
       const ftcas_array* a = &m->arrays[ia];
-      const int n = a->nq + a->nz + a->nw;
-      int repeats = 0;
-      for (int e = 1; e < a->count && n > 0 && !repeats; ++e)
-        repeats = memcmp(a->xmap + (size_t)e * n, a->xmap + (size_t)(e - 1) * n, sizeof(int) * n) == 0;
+      int repeats = 0;                /* (an array without unknowns gathers nothing) */
+      for (int e = 1; e < a->count && a->nq + a->nz + a->nw > 0 && !repeats; ++e) repeats = same_unknowns_as_previous(a, e);
       s->xrun_off[ia] = repeats ? (int)nrun : -1;
       if (repeats) nrun += (size_t)a->count;
     }
     s->xrun = (int*)calloc(nrun ? nrun : 1, sizeof(int));
     for (int ia = 0; ia < m->narrays && s->xrun_off && s->xrun; ++ia) {
       const ftcas_array* a = &m->arrays[ia];
-      const int n = a->nq + a->nz + a->nw, off = s->xrun_off[ia];
+      const int off = s->xrun_off[ia];
       if (off < 0) continue;
-      for (int e = 0; e < a->count; ++e)
-        s->xrun[off + e] = e > 0 && memcmp(a->xmap + (size_t)e * n, a->xmap + (size_t)(e - 1) * n, sizeof(int) * n) == 0
-                               ? s->xrun[off + e - 1] : e;
+      for (int e = 0; e < a->count; ++e) s->xrun[off + e] = same_unknowns_as_previous(a, e) ? s->xrun[off + e - 1] : e;
     }
     if (!s->xrun_off || !s->xrun) ok = 0;
   }

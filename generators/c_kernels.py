@@ -7,6 +7,7 @@ segments. The hand-written step driver and sparse LU in ``codegen/`` are compile
 from __future__ import annotations
 
 import re
+from collections import Counter
 
 import casadi as ca
 
@@ -114,35 +115,35 @@ def _shared_reciprocals(body: str) -> str:
     return "\n".join(out)
 
 
+def _division_keys(lines: list[str]):
+    """Each line, its division match and the value it divides by: (denominator, how often it was assigned
+    before), None where the line divides by nothing."""
+    version = {}
+    for line in lines:
+        m = _DIV.match(line)
+        yield line, m, (m.group(4), version.get(m.group(4), 0)) if m else None
+        a = _ASSIGN.match(line)
+        if a:                              # a later division by it divides by another value
+            version[a.group(1)] = version.get(a.group(1), 0) + 1
+
+
 def _function_reciprocals(lines: list[str]) -> list[str]:
     """One function body's lines with its shared divisions as products (_shared_reciprocals)."""
-    def divisions(emit: dict | None):
-        version, count, shown = {}, {}, []
-        for line in lines:
-            m = _DIV.match(line)
-            key = (m.group(4), version.get(m.group(4), 0)) if m else None
-            if key is not None:
-                count[key] = count.get(key, 0) + 1
-            if emit is not None and key is not None and key in emit["shared"]:
-                indent, dst, num, den = m.groups()
-                if key not in emit["recip"]:
-                    emit["recip"][key] = f"r{len(emit['recip']):02d}"
-                    shown.append(f"{indent}{emit['recip'][key]}=(1./{den});")
-                shown.append(f"{indent}{dst}=({num}*{emit['recip'][key]});")
-            elif emit is not None:
-                shown.append(line)
-            a = _ASSIGN.match(line)
-            if a:                          # a later division by it divides by another value
-                version[a.group(1)] = version.get(a.group(1), 0) + 1
-        return count, shown
-
-    count, _ = divisions(None)
-    shared = {key for key, n in count.items() if n >= 2}
-    if not shared:
+    keyed = list(_division_keys(lines))
+    count = Counter(key for _, _, key in keyed if key is not None)
+    recip, shown = {}, []
+    for line, m, key in keyed:
+        if key is None or count[key] < 2:
+            shown.append(line)
+            continue
+        indent, dst, num, den = m.groups()
+        if key not in recip:
+            recip[key] = f"r{len(recip):02d}"
+            shown.append(f"{indent}{recip[key]}=(1./{den});")
+        shown.append(f"{indent}{dst}=({num}*{recip[key]});")
+    if not recip:
         return lines
-    emit = {"shared": shared, "recip": {}}
-    _, shown = divisions(emit)
-    names = sorted(emit["recip"].values())
+    names = sorted(recip.values())
     return ["  casadi_real " + ", ".join(names[k:k + 12]) + ";" for k in range(0, len(names), 12)] + shown
 
 
