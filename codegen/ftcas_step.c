@@ -11,6 +11,8 @@
 #define FTCAS_MAX_DEPTH 16
 /* a near element further out of action than this share of its margin leaves a step's iterations */
 #define ITERATION_DROP 0.05
+/* elements a four-lane kernel function (ftcas_kernel.residual4 ...) evaluates at once */
+#define FTCAS_LANES 4
 
 struct ftcas_instance {
   const ftcas_model* m;
@@ -30,6 +32,12 @@ struct ftcas_instance {
   /* element-local buffers, sized for the largest array */
   double *xloc, *vloc, *aloc, *uloc, *rloc, *jloc, *yloc, *mloc;
   double* y_all;                      /* per-element outputs when the caller records only global ones */
+  /* four-lane evaluation: each lane's unknowns, rates and results (lane_stride apart), its argument and
+   * result pointers (arg[4 i + l], res[4 o + l]) */
+  double *lane_x, *lane_v, *lane_a, *lane_r, *lane_y;
+  int lane_stride, lane_ystride;
+  const double* lane_arg[10 * FTCAS_LANES];
+  double* lane_res[2 * FTCAS_LANES];
   unsigned char* far;                 /* per element of screened arrays: out of reach for this step */
   unsigned char* far_prev;            /* ... and for the step before: such elements need no mode update */
   int* near;                          /* per screened array, from far_off: the elements not far, in order ... */
@@ -122,7 +130,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_inv); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
@@ -320,13 +328,13 @@ static int checked_activity(ftcas_instance* s, const ftcas_array* a, const ftcas
   return FTCAS_OK;
 }
 
-/* r += element e's residual (rloc), jac += its Jacobian (jloc) if jac; a non-finite residual is an error. An
+/* r += element e's residual (rl), jac += its Jacobian (jloc) if jac; a non-finite residual is an error. An
  * array without ground has every position (xmap, jac_pos) >= 0: no test per entry */
-static int add_element(ftcas_instance* s, const ftcas_array* a, int e, double t, double* r, double* jac) {
+static int add_element(ftcas_instance* s, const ftcas_array* a, int e, double t, const double* rl, double* r,
+                       double* jac) {
   const int nx = a->nq + a->nz + a->nw;
   const int* xm = a->xmap + (size_t)e * nx;
   const int grounded = s->grounded[a - s->m->arrays];
-  const double* rl = s->rloc;
   /* x * 0 is NaN exactly for Inf / NaN: one test per element instead of a branch per entry */
   double nonfinite = 0.0;
   if (grounded) {
@@ -377,12 +385,89 @@ static int blame_member(ftcas_instance* s, const ftcas_array* fa, int e, const d
   return FTCAS_ERR_KERNEL;            /* the fused array's own message stands */
 }
 
+/* the four lanes' arguments for elements e[0 .. 3] of array a (a short batch repeats its last element; such a
+ * lane's results go unused): each lane's unknowns and the rates the kernel reads, gathered once for lanes of
+ * one run of shared unknowns (xrun_of), the inputs from uloc (gather_inputs) */
+static void lanes_gather(ftcas_instance* s, const ftcas_array* a, const int* e, const double* x, const double* v,
+                         const double* acc, const double* modes, const double* t, const double* c) {
+  const int nx = a->nq + a->nz + a->nw, mx = s->lane_stride;
+  const int reads = s->m->kernels[a->kernel].rates_read;
+  const int grounded = s->grounded[a - s->m->arrays];
+  const double** arg = s->lane_arg;
+  int from = 0, run_from = -1;
+  for (int l = 0; l < FTCAS_LANES; ++l) {
+    const int run = xrun_of(s, a, e[l]);
+    if (l == 0 || (e[l] != e[from] && (run < 0 || run != run_from))) {
+      const int* xm = a->xmap + (size_t)e[l] * nx;
+      from = l;
+      run_from = run;
+      gather_values(grounded, xm, nx, x, s->lane_x + (size_t)l * mx);
+      if (reads & 1) gather_values(grounded, xm, a->nq, v, s->lane_v + (size_t)l * mx);
+      if (reads & 2) gather_values(grounded, xm, a->nq, acc, s->lane_a + (size_t)l * mx);
+    }
+    const double* xl = s->lane_x + (size_t)from * mx;
+    arg[l] = xl;
+    arg[FTCAS_LANES + l] = s->lane_v + (size_t)from * mx;
+    arg[2 * FTCAS_LANES + l] = s->lane_a + (size_t)from * mx;
+    arg[3 * FTCAS_LANES + l] = xl + a->nq;
+    arg[4 * FTCAS_LANES + l] = xl + a->nq + a->nz;
+    arg[5 * FTCAS_LANES + l] = modes ? modes + a->mode_off + (size_t)e[l] * a->nmode : NULL;
+    arg[6 * FTCAS_LANES + l] = s->uloc;
+    arg[7 * FTCAS_LANES + l] = a->params + (size_t)e[l] * a->np;
+    arg[8 * FTCAS_LANES + l] = t;
+    arg[9 * FTCAS_LANES + l] = c;
+  }
+}
+
+/* the residuals of the n <= FTCAS_LANES elements e[0 .. n) of array a by its four-lane function, added to r in
+ * their order (as one at a time: the same sums) */
+static int assemble_lanes(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int* e, int n,
+                          const double* x, const double* v, const double* acc, const double* modes, const double* u,
+                          const double* t, const double* c, double* r) {
+  for (int l = n; l < FTCAS_LANES; ++l) e[l] = e[n - 1];
+  lanes_gather(s, a, e, x, v, acc, modes, t, c);
+  for (int l = 0; l < FTCAS_LANES; ++l) {
+    s->lane_res[l] = s->lane_r + (size_t)l * s->lane_stride;
+    s->lane_res[FTCAS_LANES + l] = NULL;
+  }
+  if (k->residual4(s->lane_arg, s->lane_res, s->iw, s->w, 0))
+    return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on elements %s[%d..%d]", k->name, a->name, e[0], e[n - 1]);
+  for (int l = 0; l < n; ++l) {
+    const int st = add_element(s, a, e[l], *t, s->lane_res[l], r, NULL);
+    if (st) return a->role == 2 ? blame_member(s, a, e[l], x, v, acc, modes, u, *t, c) : st;
+  }
+  return FTCAS_OK;
+}
+
+/* the four-lane function f4 on the n <= FTCAS_LANES elements e[0 .. n) of array a (a short batch is padded as in
+ * lanes_gather), one result per lane into lane_y (lane l's at lane_y + l lane_ystride) */
+static int lanes_eval(ftcas_instance* s, const ftcas_array* a, ftcas_fn f4, int* e, int n, const double* x,
+                      const double* v, const double* acc, const double* modes, const double* t, const double* c) {
+  for (int l = n; l < FTCAS_LANES; ++l) e[l] = e[n - 1];
+  lanes_gather(s, a, e, x, v, acc, modes, t, c);
+  for (int l = 0; l < FTCAS_LANES; ++l) {
+    s->lane_res[l] = s->lane_y + (size_t)l * s->lane_ystride;
+    s->lane_res[FTCAS_LANES + l] = NULL;
+  }
+  return f4(s->lane_arg, s->lane_res, s->iw, s->w, 0);
+}
+
 /* assemble's loop over an array whose elements always contribute (no activity): the kernel's arguments
  * but the element's modes and parameters are set once for the array (with the gathers without ground,
  * some 3 % of a rolling tire's step) */
 static int assemble_all(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, const double* x,
                         const double* v, const double* acc, const double* modes, const double* u, const double* t,
                         const double* c, double* r, double* jac) {
+  if (!jac && k->residual4) {
+    for (int e0 = 0; e0 < a->count; e0 += FTCAS_LANES) {
+      int e[FTCAS_LANES];
+      const int n = a->count - e0 < FTCAS_LANES ? a->count - e0 : FTCAS_LANES;
+      for (int l = 0; l < n; ++l) e[l] = e0 + l;
+      const int st = assemble_lanes(s, a, k, e, n, x, v, acc, modes, u, t, c, r);
+      if (st) return st;
+    }
+    return FTCAS_OK;
+  }
   const ftcas_fn f = jac ? k->eval : k->residual;
   const double** arg = s->arg;
   arg[0] = s->xloc; arg[1] = s->vloc; arg[2] = s->aloc; arg[3] = s->xloc + a->nq; arg[4] = s->xloc + a->nq + a->nz;
@@ -395,7 +480,7 @@ static int assemble_all(ftcas_instance* s, const ftcas_array* a, const ftcas_ker
     arg[7] = a->params + (size_t)e * a->np;
     if (f(arg, s->res, s->iw, s->w, 0))
       return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
-    const int st = add_element(s, a, e, *t, r, jac);
+    const int st = add_element(s, a, e, *t, s->rloc, r, jac);
     if (st) return a->role == 2 ? blame_member(s, a, e, x, v, acc, modes, u, *t, c) : st;
   }
   return FTCAS_OK;
@@ -428,6 +513,9 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
     const double drop = -ITERATION_DROP * k->active_margin;
     int kept = 0;
     gather_cache gc = {-1, -1};
+    /* the residuals four at a time where the kernel has the lanes for it: the active elements wait in pending */
+    const int lanes = !jac && k->residual4;
+    int pending[FTCAS_LANES], npending = 0;
     gather_inputs(s, a, u);
     for (int j_visit = 0; j_visit < visits; ++j_visit) {
       const int e = near ? near[j_visit] : j_visit;
@@ -442,9 +530,22 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
         continue;
       }
       if (near) near[kept++] = e;
+      if (lanes) {
+        pending[npending++] = e;
+        if (npending == FTCAS_LANES) {
+          const int st = assemble_lanes(s, a, k, pending, npending, x, v, acc, modes, u, &t, c, r);
+          if (st) return st;
+          npending = 0;
+        }
+        continue;
+      }
       if (call(s, a, e, jac ? K_EVAL : K_RESIDUAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
         return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
-      const int st = add_element(s, a, e, t, r, jac);
+      const int st = add_element(s, a, e, t, s->rloc, r, jac);
+      if (st) return st;
+    }
+    if (npending) {
+      const int st = assemble_lanes(s, a, k, pending, npending, x, v, acc, modes, u, &t, c, r);
       if (st) return st;
     }
     if (near) s->near_count[ia] = kept;
@@ -856,6 +957,11 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
   s->xloc = dalloc(mx, &ok); s->vloc = dalloc(mx, &ok); s->aloc = dalloc(mx, &ok); s->uloc = dalloc(mu, &ok); s->rloc = dalloc(mx, &ok);
   s->jloc = dalloc(mj, &ok); s->yloc = dalloc(my > mmode ? my : mmode, &ok); s->mloc = dalloc(mm, &ok);
   s->y_all = dalloc(m->ny, &ok);
+  s->lane_stride = mx;
+  s->lane_x = dalloc((size_t)FTCAS_LANES * mx, &ok); s->lane_v = dalloc((size_t)FTCAS_LANES * mx, &ok);
+  s->lane_a = dalloc((size_t)FTCAS_LANES * mx, &ok); s->lane_r = dalloc((size_t)FTCAS_LANES * mx, &ok);
+  s->lane_ystride = my > mmode ? my : mmode;
+  s->lane_y = dalloc((size_t)FTCAS_LANES * s->lane_ystride, &ok);
   s->far_off = (int*)calloc(m->narrays ? m->narrays : 1, sizeof(int));
   {
     size_t nfar = 0;
@@ -1322,6 +1428,24 @@ int ftcas_soil_exchange(ftcas_instance* s, int record) {
   return soil_exchange(s, record);
 }
 
+/* element e's modes from its update's results y */
+static void take_modes(ftcas_instance* s, const ftcas_array* a, int e, const double* y) {
+  double* me = s->modes + a->mode_off + (size_t)e * a->nmode;
+  for (int k = 0; k < a->nmode; ++k) {
+    if (me[k] != y[k]) s->stats.mode_changes++;
+    me[k] = y[k];
+  }
+}
+
+/* the updates of the n <= FTCAS_LANES elements e[0 .. n) of array a by its four-lane function: every lane reads
+ * its own modes alone, so that all read them before any is written (as one at a time) */
+static int update_lanes(ftcas_instance* s, const ftcas_array* a, int* e, int n, const double* c) {
+  if (lanes_eval(s, a, s->m->kernels[a->kernel].update4, e, n, s->x, s->v, s->acc, s->modes, &s->t, c))
+    return fail(s, FTCAS_ERR_KERNEL, "mode update failed on %s[%d..%d]", a->name, e[0], e[n - 1]);
+  for (int l = 0; l < n; ++l) take_modes(s, a, e[l], s->lane_y + (size_t)l * s->lane_ystride);
+  return FTCAS_OK;
+}
+
 /* skip_far: elements screened out of this step and the one before keep their modes (an element that
  * declares an activity distance must leave its modes alone while out of action) */
 static int update_modes_(ftcas_instance* s, double h, int skip_far) {
@@ -1331,18 +1455,29 @@ static int update_modes_(ftcas_instance* s, double h, int skip_far) {
     const ftcas_array* a = &m->arrays[ia];
     if (!a->nmode || a->role == 2) continue;   /* a fused array reads its member's modes, which it updates */
     const int off = skip_far ? s->far_off[ia] : -1;
+    const int lanes = s->m->kernels[a->kernel].update4 != 0;
+    int pending[FTCAS_LANES], npending = 0;
     gather_cache gc = {-1, -1};
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
       if (off >= 0 && s->far[off + e] && s->far_prev[off + e]) continue;
+      if (lanes) {
+        pending[npending++] = e;
+        if (npending == FTCAS_LANES) {
+          const int st = update_lanes(s, a, pending, npending, c);
+          if (st) return st;
+          npending = 0;
+        }
+        continue;
+      }
       gather_cached(s, a, e, s->x, s->v, s->acc, &gc);
       if (call(s, a, e, K_UPDATE, s->modes, s->t, c, s->yloc, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "mode update failed on %s[%d]", a->name, e);
-      double* me = s->modes + a->mode_off + (size_t)e * a->nmode;
-      for (int k = 0; k < a->nmode; ++k) {
-        if (me[k] != s->yloc[k]) s->stats.mode_changes++;
-        me[k] = s->yloc[k];
-      }
+      take_modes(s, a, e, s->yloc);
+    }
+    if (npending) {
+      const int st = update_lanes(s, a, pending, npending, c);
+      if (st) return st;
     }
   }
   /* the ground remembers: touching elements press it, the others take the rut under them */
@@ -1571,6 +1706,32 @@ int ftcas_update_modes(ftcas_instance* s, double h) {
   return update_modes(s, h);
 }
 
+/* element e's outputs out into the per-element outputs yy (a fused array's: its members', y_from, one after the
+ * other in array order) */
+static void store_outputs(const ftcas_model* m, int ia, int e, const double* out, double* yy) {
+  const ftcas_array* a = &m->arrays[ia];
+  if (a->role != 2) {
+    memcpy(yy + a->y_off + (size_t)e * a->ny, out, sizeof(double) * a->ny);
+    return;
+  }
+  for (int ib = 0, j = 0; ib < m->narrays && j < a->ny; ++ib) {
+    const ftcas_array* b = &m->arrays[ib];
+    if (b->y_from != ia) continue;
+    memcpy(yy + b->y_off + (size_t)e * b->ny, out + j, sizeof(double) * b->ny);
+    j += b->ny;
+  }
+}
+
+/* the outputs of the n <= FTCAS_LANES elements e[0 .. n) of array ia by its four-lane function, into yy (NULL:
+ * evaluated only) */
+static int output_lanes(ftcas_instance* s, int ia, int* e, int n, double* yy) {
+  const ftcas_array* a = &s->m->arrays[ia];
+  if (lanes_eval(s, a, s->m->kernels[a->kernel].output4, e, n, s->x, s->v, s->acc, s->modes, &s->t, NULL))
+    return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d..%d]", a->name, e[0], e[n - 1]);
+  for (int l = 0; yy && l < n; ++l) store_outputs(s->m, ia, e[l], s->lane_y + (size_t)l * s->lane_ystride, yy);
+  return FTCAS_OK;
+}
+
 int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
   const ftcas_model* m = s->m;
   double* yy = y ? y : (g ? s->y_all : NULL);
@@ -1589,6 +1750,8 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     unsigned char* zeroed = hint ? s->y_zeroed + s->far_off[ia] : NULL;
     group_bound gb = {0, 0.0};
     gather_cache gc = {-1, -1};
+    const int lanes = kk->output4 != 0;
+    int pending[FTCAS_LANES], npending = 0;
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
       if (heads && heads[e]) gb.valid = 0;
@@ -1612,22 +1775,23 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
         }
       }
       if (zeroed) zeroed[e] = 0;      /* written below */
-      gather_cached(s, a, e, s->x, s->v, s->acc, &gc);
-      double* out = s->yloc;
-      if (call(s, a, e, K_OUTPUT, s->modes, s->t, NULL, out, NULL))
-        return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d]", a->name, e);
-      if (!yy) continue;
-      if (a->role != 2) {
-        memcpy(yy + a->y_off + (size_t)e * a->ny, out, sizeof(double) * a->ny);
+      if (lanes) {
+        pending[npending++] = e;
+        if (npending == FTCAS_LANES) {
+          const int st = output_lanes(s, ia, pending, npending, yy);
+          if (st) return st;
+          npending = 0;
+        }
         continue;
       }
-      /* a fused array's outputs: its members' (y_from), one after the other in array order */
-      for (int ib = 0, j = 0; ib < m->narrays && j < a->ny; ++ib) {
-        const ftcas_array* b = &m->arrays[ib];
-        if (b->y_from != ia) continue;
-        memcpy(yy + b->y_off + (size_t)e * b->ny, out + j, sizeof(double) * b->ny);
-        j += b->ny;
-      }
+      gather_cached(s, a, e, s->x, s->v, s->acc, &gc);
+      if (call(s, a, e, K_OUTPUT, s->modes, s->t, NULL, s->yloc, NULL))
+        return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d]", a->name, e);
+      if (yy) store_outputs(m, ia, e, s->yloc, yy);
+    }
+    if (npending) {
+      const int st = output_lanes(s, ia, pending, npending, yy);
+      if (st) return st;
     }
   }
   if (g) {

@@ -13,6 +13,7 @@ import casadi as ca
 
 from ftcas.codegen import SOURCE_DIR, source
 from ftcas.modeling.flat import FlatModel
+from ftcas.generators.c_lanes import FUNCTIONS as LANE_FUNCTIONS, lane_block
 
 RUNTIME_SOURCES = ("ftcas_step.c", "ftcas_lu.c")
 RUNTIME_HEADERS = ("ftcas_runtime.h", "ftcas_lu.h")
@@ -27,7 +28,9 @@ def kernel_source(model: FlatModel) -> str:
         for fn in kernel.c_functions():     # p extended by the parameter-only values (Kernel.c_params)
             cg.add(fn)
     body = _shared_reciprocals(_inline_min_max(cg.dump()))
-    table = ['', '#include "ftcas_runtime.h"', '']
+    lane_names = [_lane_wrappers(kernel) for kernel in model.c_kernels]
+    lanes, with_lanes = lane_block(body, [w for ws in lane_names for w in ws.values() if w])
+    table = ['', '#include "ftcas_runtime.h"', '', lanes]
     rows = []
     for i, kernel in enumerate(model.c_kernels):
         vanishing = "0"
@@ -49,13 +52,14 @@ def kernel_source(model: FlatModel) -> str:
             rows_entries = f"ftcas_rows_jac_entries_{i}"
             table.append(f"static const int {rows_entries}[{len(kernel.rows_jac_entries)}] = "
                          f"{{{', '.join(map(str, kernel.rows_jac_entries))}}};")
-        rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s, %d, %d, %d, %s, %s, %d, %s, %s, %s, %d, %s, %d}" % (
+        x4 = ", ".join(f"FTCAS_X4({w}_x4)" if w in with_lanes else "0" for w in lane_names[i].values())
+        rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s, %d, %d, %d, %s, %s, %d, %s, %s, %s, %d, %s, %d, %s}" % (
             kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names),
             active or "0", (active + "_work") if active else "0", float(kernel.active_margin),
             resid, resid + "_work", vanishing, int(kernel.active_rates), kernel.active_mode, kernel.rates_read,
             bound or "0", (bound + "_work") if bound else "0", len(kernel.bound_params), bound_params,
             rows_jac or "0", (rows_jac + "_work") if rows_jac else "0", len(kernel.rows_jac_entries), rows_entries,
-            int(kernel.active_modes)))
+            int(kernel.active_modes), x4))
     table.append(f"static const ftcas_kernel ftcas_kernel_table[{max(len(rows), 1)}] = {{")
     table.append(",\n".join(rows))
     table.append("};")
@@ -65,6 +69,13 @@ def kernel_source(model: FlatModel) -> str:
     table.append("  return ftcas_kernel_table;")
     table.append("}")
     return body + "\n".join(table) + "\n"
+
+
+def _lane_wrappers(kernel) -> dict[str, str | None]:
+    """The generated names of the kernel's functions the driver evaluates four at a time (None: it has none)."""
+    names = {"residual": kernel.residual.name(), "output": kernel.functions()[2].name(),
+             "update": kernel.functions()[3].name(), "active": kernel.active.name() if kernel.has_activity else None}
+    return {f: names[f] for f in LANE_FUNCTIONS}
 
 
 # C99's fmax / fmin (the other operand where one is NaN), inline: libm's are calls through the PLT that GCC

@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 12
+ABI_VERSION = 13
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -39,7 +39,8 @@ class KernelStruct(C.Structure):
                                                     ("bound", _fn), ("bound_work", _fn), ("nbound_params", C.c_int),
                                                     ("bound_params", _i), ("rows_jac", _fn), ("rows_jac_work", _fn),
                                                     ("nrows_jac", C.c_int), ("rows_jac_entries", _i),
-                                                    ("active_reads_modes", C.c_int)]
+                                                    ("active_reads_modes", C.c_int)] + \
+        [(n, _fn) for n in ("residual4", "active4", "update4", "output4")]
 
 
 class ArrayStruct(C.Structure):

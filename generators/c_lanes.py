@@ -1,0 +1,145 @@
+"""Four elements at once: the generated kernel functions rewritten for GCC's vector types.
+
+CasADi writes each function as one operation a line on scalar locals. The same lines on
+``double __attribute__((vector_size(32)))`` locals evaluate four elements of an array in one pass:
+lane l reads its arguments from ``arg[4 i + l]`` and writes its results to ``res[4 o + l]``. Every
+operation is IEEE double arithmetic lane by lane, and the functions without a vector form in C (atan2,
+sqrt, fmax, ...) are called lane by lane, so each lane computes the bits the scalar function does: the
+step driver may take either (``ftcas_kernel.residual4`` and its siblings, 0 where a function has a
+line this rewrite does not know). Compilers without GCC's vector extensions leave the table's entries 0.
+"""
+from __future__ import annotations
+
+import re
+
+LANES = 4
+# the functions the step driver evaluates lane-wise: its hot loops (Newton iterations, activity checks, mode
+# updates, outputs); the Jacobian's functions run once a factorisation and stay scalar
+FUNCTIONS = ("residual", "active", "update", "output")
+
+_VAR = r"[ar]\d+"
+_NUM = r"-?(?:\d+\.\d*(?:e[-+]\d+)?|\d+e[-+]\d+|\d+\.?)"
+_OPD = rf"(?:{_VAR}|{_NUM})"
+_DECL = re.compile(r"^  casadi_real ([ar0-9, ]+);$")
+_LOAD = re.compile(rf"^  ({_VAR})=arg\[(\d+)\]\? arg\[\2\]\[(\d+)\] : 0;$")
+_CONST = re.compile(rf"^  ({_VAR})=({_NUM});$")
+_ARITH = re.compile(rf"^  ({_VAR})=\(({_OPD})([-+*/])({_OPD})\);$")
+_LOGIC = re.compile(rf"^  ({_VAR})=\(({_OPD})(<|<=|==|!=|&&|\|\|)({_OPD})\);$")
+_NOT = re.compile(rf"^  ({_VAR})=\(!({_VAR})\);$")
+_NEG = re.compile(rf"^  ({_VAR})=\(-({_VAR})\);$")
+_SELECT = re.compile(rf"^  ({_VAR})=\(({_VAR})\?({_OPD}):({_OPD})\);$")
+_CALL1 = re.compile(rf"^  ({_VAR})=(casadi_sq|sqrt|fabs|casadi_fabs|sin|cos|tan|asin|acos|atan|exp|log|tanh|sinh|"
+                    rf"cosh|floor|ceil|erf|casadi_sign)\(({_VAR})\);$")
+_CALL2 = re.compile(rf"^  ({_VAR})=(atan2|casadi_fmax|casadi_fmin|pow|fmod|copysign)\(({_OPD}),({_OPD})\);$")
+_STORE = re.compile(rf"^  if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=({_VAR});$")
+_LOGIC_NAMES = {"<": "lt", "<=": "le", "==": "eq", "!=": "ne", "&&": "and", "||": "or"}
+
+# the lane helpers: a comparison's lanes are 1.0 or 0.0 as CasADi's scalar ones, a select takes the lane of its
+# first operand where the condition's lane is non-zero (NaN included, as C's ?:)
+PRELUDE = r"""
+#if defined(__GNUC__) && !defined(FTCAS_NO_LANES)
+typedef double ftcas_vd __attribute__((vector_size(32)));
+typedef long long ftcas_vm __attribute__((vector_size(32)));
+static inline ftcas_vd ftcas_splat(double c) { return (ftcas_vd){c, c, c, c}; }
+/* every lane's argument is there or none is (the driver sets them alike) */
+static inline ftcas_vd ftcas_ld4(const double* const* p, int j) {
+  if (!p[0]) return ftcas_splat(0.0);
+  return (ftcas_vd){p[0][j], p[1][j], p[2][j], p[3][j]};
+}
+static inline void ftcas_st4(double* const* p, int j, ftcas_vd v) {
+  p[0][j] = v[0]; p[1][j] = v[1]; p[2][j] = v[2]; p[3][j] = v[3];
+}
+static inline ftcas_vd ftcas_truth(ftcas_vm m) { return (ftcas_vd)(m & (ftcas_vm)ftcas_splat(1.0)); }
+static inline ftcas_vd ftcas_vlt(ftcas_vd a, ftcas_vd b) { return ftcas_truth(a < b); }
+static inline ftcas_vd ftcas_vle(ftcas_vd a, ftcas_vd b) { return ftcas_truth(a <= b); }
+static inline ftcas_vd ftcas_veq(ftcas_vd a, ftcas_vd b) { return ftcas_truth(a == b); }
+static inline ftcas_vd ftcas_vne(ftcas_vd a, ftcas_vd b) { return ftcas_truth(a != b); }
+static inline ftcas_vd ftcas_vand(ftcas_vd a, ftcas_vd b) { return ftcas_truth((a != 0.0) & (b != 0.0)); }
+static inline ftcas_vd ftcas_vor(ftcas_vd a, ftcas_vd b) { return ftcas_truth((a != 0.0) | (b != 0.0)); }
+static inline ftcas_vd ftcas_vnot(ftcas_vd a) { return ftcas_truth(a == 0.0); }
+static inline ftcas_vd ftcas_vsel(ftcas_vd c, ftcas_vd a, ftcas_vd b) {
+  const ftcas_vm m = c != 0.0;
+  return (ftcas_vd)(((ftcas_vm)a & m) | ((ftcas_vm)b & ~m));
+}
+#define FTCAS_LANES1(r, f, a) do { const ftcas_vd a_ = (a); \
+  r = (ftcas_vd){f(a_[0]), f(a_[1]), f(a_[2]), f(a_[3])}; } while (0)
+#define FTCAS_LANES2(r, f, a, b) do { const ftcas_vd a_ = (a), b_ = (b); \
+  r = (ftcas_vd){f(a_[0], b_[0]), f(a_[1], b_[1]), f(a_[2], b_[2]), f(a_[3], b_[3])}; } while (0)
+#define FTCAS_X4(f) f
+"""
+EPILOGUE = """#else
+#define FTCAS_X4(f) 0
+#endif
+"""
+
+
+class NotVectorisable(ValueError):
+    """A line of a generated function the lane rewrite does not know."""
+
+
+def _operand(o: str) -> str:
+    return o if re.fullmatch(_VAR, o) else f"ftcas_splat({o})"
+
+
+def _lane_line(line: str) -> str:
+    if m := _DECL.match(line):
+        return f"  ftcas_vd {m[1]};"
+    if m := _LOAD.match(line):
+        return f"  {m[1]}=ftcas_ld4(arg + {LANES * int(m[2])}, {m[3]});"
+    if m := _CONST.match(line):
+        return f"  {m[1]}=ftcas_splat({m[2]});"
+    if m := _ARITH.match(line):
+        if not (re.fullmatch(_VAR, m[2]) or re.fullmatch(_VAR, m[4])):
+            raise NotVectorisable(line)     # two constants: CasADi folds those; keep the rule simple
+        return f"  {m[1]}=({m[2]}{m[3]}{m[4]});"
+    if m := _LOGIC.match(line):
+        return f"  {m[1]}=ftcas_v{_LOGIC_NAMES[m[3]]}({_operand(m[2])},{_operand(m[4])});"
+    if m := _NOT.match(line):
+        return f"  {m[1]}=ftcas_vnot({m[2]});"
+    if m := _NEG.match(line):
+        return f"  {m[1]}=(-{m[2]});"
+    if m := _SELECT.match(line):
+        return f"  {m[1]}=ftcas_vsel({m[2]},{_operand(m[3])},{_operand(m[4])});"
+    if m := _CALL1.match(line):
+        if m[2] == "casadi_sq":
+            return f"  {m[1]}=({m[3]}*{m[3]});"
+        return f"  FTCAS_LANES1({m[1]}, {m[2]}, {m[3]});"
+    if m := _CALL2.match(line):
+        return f"  FTCAS_LANES2({m[1]}, {m[2]}, {_operand(m[3])}, {_operand(m[4])});"
+    if m := _STORE.match(line):
+        o = LANES * int(m[1])
+        return f"  if (res[{o}]!=0) ftcas_st4(res + {o}, {m[2]}, {m[3]});"
+    if line.strip() == "return 0;":
+        return line
+    raise NotVectorisable(line)
+
+
+def _function_lines(body: str, wrapper: str) -> list[str] | None:
+    """The lines of the casadi_fN function the exported `wrapper` calls (None: not that shape)."""
+    m = re.search(rf"\bint {re.escape(wrapper)}\(const casadi_real\*\* arg[^{{]*\{{\n  return (casadi_f\d+)\(", body)
+    if not m:
+        return None
+    f = re.search(rf"^static int {m[1]}\(const casadi_real\*\* arg[^\n]*\{{\n(.*?)\n\}}$", body, re.S | re.M)
+    return f[1].split("\n") if f else None
+
+
+def lane_function(body: str, wrapper: str) -> str | None:
+    """C of `wrapper`_x4, the four-lane form of the generated function `wrapper`, or None where its body has a
+    line the rewrite does not know (the driver takes the scalar function there)."""
+    lines = _function_lines(body, wrapper)
+    if lines is None:
+        return None
+    try:
+        lane = [_lane_line(line) for line in lines]
+    except NotVectorisable:
+        return None
+    head = f"static int {wrapper}_x4(const double** arg, double** res, int* iw, double* w, int mem) {{"
+    return "\n".join([head, "  (void)iw; (void)w; (void)mem;"] + lane + ["}"])
+
+
+def lane_block(body: str, wrappers: list[str]) -> tuple[str, set[str]]:
+    """C of the four-lane functions of `wrappers` that have one, inside the compiler guard, and their names."""
+    functions = {w: lane_function(body, w) for w in wrappers}
+    done = {w for w, f in functions.items() if f is not None}
+    text = PRELUDE + "\n".join(f for f in functions.values() if f is not None) + "\n" + EPILOGUE
+    return text, done

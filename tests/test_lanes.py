@@ -1,0 +1,136 @@
+"""Four elements at once (generators/c_lanes.py): every operation the rewrite knows gives the scalar function's
+bits lane by lane, and a tire rolled over the cleat with the four-lane functions ends in the very state, outputs
+and counts of the scalar ones."""
+import ctypes
+import re
+import struct
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from ftcas.generators.c_kernels import _inline_min_max, library_sources
+from ftcas.generators.c_lanes import lane_block, lane_function
+from ftcas.rigs.benchmark import HUB_WRENCH, Rolling, prepare
+from ftcas.runtime.build import build_shared
+from ftcas.runtime.native import CompiledModel, Instance, KernelStruct
+from helpers import ROOT
+
+PASSENGER = ROOT / "models" / "passenger_205_55R16.tir"
+
+
+def _every_operation():
+    """A function of two inputs with every operation CasADi writes that the rewrite knows."""
+    a, b = ca.SX.sym("a"), ca.SX.sym("b")
+    outs = [a + b, a - b, a * b, a / b, 2.5 * a, 1.0 / b, -a, ca.sqrt(a), ca.fabs(b), a ** 2, ca.sin(a), ca.cos(b),
+            ca.exp(b), ca.log(a), ca.tanh(b), ca.atan2(a, b), ca.fmax(a, b), ca.fmin(a, b), ca.sign(b),
+            ca.floor(b), ca.ceil(a), a ** b, a < b, a <= b, a == b, a != b, ca.logic_and(a > 0, b > 0),
+            ca.logic_or(a > 1, b < 0), ca.logic_not(a), ca.if_else(a > b, a * b, b - a), ca.if_else(b < 0, 3.0, b)]
+    return ca.Function("every", [a, b], [ca.vertcat(*outs)])
+
+
+def _bits(values):
+    return [struct.pack("<d", v) for v in values]
+
+
+def test_every_operation_gives_the_scalar_bits_lane_by_lane():
+    """The four-lane form of a function with every known operation computes, on ordinary numbers, zeros of
+    either sign, infinities and NaNs, the bits of the scalar function on each lane's inputs."""
+    fn = _every_operation()
+    cg = ca.CodeGenerator("every.c", {"casadi_int": "int", "with_header": False, "with_mem": False,
+                                       "verbose": False, "indent": 2})
+    cg.add(fn)
+    body = _inline_min_max(cg.dump())                 # as kernel_source writes them
+    lane = lane_function(body, "every")
+    assert lane is not None                            # every line known
+    # the rewrite met each kind of line CasADi wrote (the function covers them)
+    for form in ("ftcas_ld4(", "ftcas_splat(", "FTCAS_LANES1(", "FTCAS_LANES2(", "ftcas_vsel(", "ftcas_vlt(",
+                 "ftcas_vle(", "ftcas_veq(", "ftcas_vne(", "ftcas_vand(", "ftcas_vor(", "ftcas_vnot(", "ftcas_st4("):
+        assert form in lane, form
+    block, done = lane_block(body, ["every"])
+    harness = """
+int every_lanes(const double* a, const double* b, double* out, int n) {
+  const double* arg[8]; double* res[4];
+  for (int l = 0; l < 4; ++l) { arg[l] = a + l; arg[4 + l] = b + l; res[l] = out + l * n; }
+  return every_x4(arg, res, 0, 0, 0);
+}
+int every_scalar(const double* a, const double* b, double* out) {
+  const double* arg[2] = {a, b}; double* res[1] = {out};
+  return every(arg, res, 0, 0, 0);
+}
+"""
+    lib = ctypes.CDLL(str(build_shared({"every.c": body + block + harness}, "ftcas_lanes_every").library))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.every_lanes.argtypes = [dp, dp, dp, ctypes.c_int]
+    lib.every_scalar.argtypes = [dp, dp, dp]
+    n = fn.size1_out(0)
+    specials = [0.7, -1.3, 0.0, -0.0, 2.0, np.inf, -np.inf, np.nan, 1e-300, 3.0, -2.5, 1e300]
+    pairs = [(x, y) for x in specials for y in specials]
+    for start in range(0, len(pairs), 4):
+        group = pairs[start:start + 4]
+        group += [group[-1]] * (4 - len(group))
+        a = np.array([p[0] for p in group])
+        b = np.array([p[1] for p in group])
+        # lane l's arguments are the l-th entries: each lane pointer reads its own scalar (arg[l][0])
+        out = np.zeros(4 * n)
+        lib.every_lanes(a.ctypes.data_as(dp), b.ctypes.data_as(dp), out.ctypes.data_as(dp), n)
+        for l in range(4):
+            want = np.zeros(n)
+            lib.every_scalar(a[l:].ctypes.data_as(dp), b[l:].ctypes.data_as(dp), want.ctypes.data_as(dp))
+            assert _bits(out[l * n:(l + 1) * n]) == _bits(want), (group[l], out[l * n:(l + 1) * n], want)
+
+
+def test_an_unknown_line_leaves_the_scalar_function():
+    """A function with a line the rewrite does not know has no four-lane form (its table entry stays 0)."""
+    body = "\n".join([
+        "static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {",
+        "  casadi_real a00;",
+        "  a00=arg[0]? arg[0][0] : 0;",
+        "  casadi_copy(w, 3, res[0]);",
+        "  return 0;",
+        "}",
+        "CASADI_SYMBOL_EXPORT int odd(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){",
+        "  return casadi_f0(arg, res, iw, w, mem);",
+        "}"])
+    assert lane_function(body, "odd") is None
+    block, done = lane_block(body, ["odd"])
+    assert done == set() and "odd_x4" not in block
+
+
+def _lane_entries(model: CompiledModel) -> dict[str, tuple[bool, ...]]:
+    n = ctypes.c_int()
+    lib = model.lib
+    lib.ftcas_generated_kernels.restype = ctypes.POINTER(KernelStruct)
+    table = lib.ftcas_generated_kernels(ctypes.byref(n))
+    return {table[i].name.decode() + f"#{i}": tuple(bool(getattr(table[i], f)) for f in
+                                                    ("residual4", "active4", "update4", "output4"))
+            for i in range(n.value)}
+
+
+def test_a_tire_rolls_to_the_same_bits_four_elements_at_a_time():
+    """The rt set rolling over the cleat (blocks touching down and lifting off, the side walls' sliders sticking
+    and sliding) with the four-lane residuals, activity checks, mode updates and outputs and with the scalar
+    functions alone (the library built with FTCAS_NO_LANES): the same hub wrench bits every step, the same
+    state, per-element outputs and counts at the end."""
+    case = prepare(PASSENGER, "rt", segments=60, shapes=3, blocks=15, strips=5, h=2.5e-4, duration=0.4)
+    flat = case.tire.flat
+    built = build_shared(library_sources(flat), f"ftcas_{flat.name}_scalar", extra_flags=("-DFTCAS_NO_LANES",),
+                         host_only=True)
+    scalar_model = CompiledModel(flat, built.library, built.cached, built.seconds)
+    lanes = _lane_entries(case.inst.model)
+    assert not any(any(v) for v in _lane_entries(scalar_model).values())
+    tread = [v for k, v in lanes.items() if k.startswith("TreadBlock")]
+    fused = [v for k, v in lanes.items() if k.startswith("belt+")]
+    assert tread == [(True, True, True, True)] and fused and all(f[0] and f[3] for f in fused)
+    scalar = Rolling("scalar", case.tire, Instance(scalar_model), case.pressed, case.inputs, case.h)
+    res_lanes, _, st_lanes = case.roll(1e-5)
+    res_scalar, _, st_scalar = scalar.roll(1e-5)
+    fz = res_scalar.output("hub_force_z")
+    assert fz.max() - fz.min() > 500.0                    # the cleat was met
+    assert st_lanes == st_scalar
+    for k in HUB_WRENCH:
+        assert np.array_equal(res_lanes.output(k), res_scalar.output(k)), k
+    assert np.array_equal(case.inst.x, scalar.inst.x) and np.array_equal(case.inst.modes, scalar.inst.modes)
+    y_lanes, g_lanes = case.inst.outputs()
+    y_scalar, g_scalar = scalar.inst.outputs()
+    assert np.array_equal(y_lanes, y_scalar) and np.array_equal(g_lanes, g_scalar, equal_nan=True)
