@@ -29,7 +29,7 @@ def kernel_source(model: FlatModel) -> str:
             cg.add(fn)
     body = _shared_reciprocals(_inline_min_max(cg.dump()))
     lane_names = [_lane_wrappers(kernel) for kernel in model.c_kernels]
-    lanes, with_lanes = lane_block(body, [w for ws in lane_names for w in ws.values() if w])
+    lanes, with_lanes = lane_block(body, [w for ws in lane_names for w in ws.values()])
     table = ['', '#include "ftcas_runtime.h"', '', lanes]
     rows = []
     for i, kernel in enumerate(model.c_kernels):
@@ -71,10 +71,10 @@ def kernel_source(model: FlatModel) -> str:
     return body + "\n".join(table) + "\n"
 
 
-def _lane_wrappers(kernel) -> dict[str, str | None]:
-    """The generated names of the kernel's functions the driver evaluates four at a time (None: it has none)."""
+def _lane_wrappers(kernel) -> dict[str, str]:
+    """The generated names of the kernel's functions the driver evaluates four at a time."""
     names = {"residual": kernel.residual.name(), "output": kernel.functions()[2].name(),
-             "update": kernel.functions()[3].name(), "active": kernel.active.name() if kernel.has_activity else None}
+             "update": kernel.functions()[3].name()}
     return {f: names[f] for f in LANE_FUNCTIONS}
 
 

@@ -5,7 +5,7 @@ CasADi writes each function as one operation a line on scalar locals. The same l
 lane l reads its arguments from ``arg[4 i + l]`` and writes its results to ``res[4 o + l]``. Every
 operation is IEEE double arithmetic lane by lane, and the functions without a vector form in C (atan2,
 sqrt, fmax, ...) are called lane by lane, so each lane computes the bits the scalar function does: the
-step driver may take either (``ftcas_kernel.residual4`` and its siblings, 0 where a function has a
+step driver may take either (``ftcas_kernel.residual4``, ``update4``, ``output4``, 0 where a function has a
 line this rewrite does not know). Compilers without GCC's vector extensions leave the table's entries 0.
 """
 from __future__ import annotations
@@ -13,9 +13,11 @@ from __future__ import annotations
 import re
 
 LANES = 4
-# the functions the step driver evaluates lane-wise: its hot loops (Newton iterations, activity checks, mode
-# updates, outputs); the Jacobian's functions run once a factorisation and stay scalar
-FUNCTIONS = ("residual", "active", "update", "output")
+# the functions the step driver evaluates lane-wise: its hot loops (Newton iterations, mode updates, outputs).
+# The Jacobian's functions run once a factorisation and stay scalar; so do the activity checks, which come one
+# or two at a time between elements that need none and spend their time in libm (a tread block's sin and cos):
+# four at a time they took as long (sixteenth session)
+FUNCTIONS = ("residual", "update", "output")
 
 _VAR = r"[ar]\d+"
 _NUM = r"-?(?:\d+\.\d*(?:e[-+]\d+)?|\d+e[-+]\d+|\d+\.?)"

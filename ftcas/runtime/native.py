@@ -40,7 +40,7 @@ class KernelStruct(C.Structure):
                                                     ("bound_params", _i), ("rows_jac", _fn), ("rows_jac_work", _fn),
                                                     ("nrows_jac", C.c_int), ("rows_jac_entries", _i),
                                                     ("active_reads_modes", C.c_int)] + \
-        [(n, _fn) for n in ("residual4", "active4", "update4", "output4")]
+        [(n, _fn) for n in ("residual4", "update4", "output4")]
 
 
 class ArrayStruct(C.Structure):
