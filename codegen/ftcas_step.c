@@ -1187,7 +1187,33 @@ static double apply_correction(ftcas_instance* s) {
   const double* restrict dx = s->dx;
   double* restrict x = s->x;
   double err = 0.0, nonfinite = 0.0;
-  for (int i = 0; i < nx; ++i) {
+  int i = 0;
+#if defined(__GNUC__) && !defined(FTCAS_NO_VECTOR)
+  /* four unknowns at a time in GCC's vector types: the scalar loop stays scalar (GCC keeps a max or sum of
+   * doubles in order without -ffast-math) and waits on its divisions one by one; the max and the sum are the
+   * same in any order */
+  typedef double v4d __attribute__((vector_size(32)));
+  typedef long long v4m __attribute__((vector_size(32)));
+  const v4m magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
+  v4d most = {0.0, 0.0, 0.0, 0.0}, sum = {0.0, 0.0, 0.0, 0.0};
+  for (; i + 4 <= nx; i += 4) {
+    v4d xv, dv, nv;
+    memcpy(&xv, x + i, sizeof xv);
+    memcpy(&dv, dx + i, sizeof dv);
+    memcpy(&nv, nominal + i, sizeof nv);
+    xv += dv;
+    memcpy(x + i, &xv, sizeof xv);
+    const v4d e = (v4d)((v4m)dv & magnitude) / (tol * nv + rtol * (v4d)((v4m)xv & magnitude));
+    sum += e * 0.0;
+    const v4m larger = e > most;
+    most = (v4d)(((v4m)e & larger) | ((v4m)most & ~larger));
+  }
+  for (int l = 0; l < 4; ++l) {
+    nonfinite += sum[l];
+    err = most[l] > err ? most[l] : err;
+  }
+#endif
+  for (; i < nx; ++i) {
     x[i] += dx[i];
     const double e = fabs(dx[i]) / (tol * nominal[i] + rtol * fabs(x[i]));
     nonfinite += e * 0.0;             /* NaN exactly where e is Inf or NaN */
