@@ -58,7 +58,8 @@ typedef struct {
   const int* rows_jac_entries;
   int active_reads_modes;  /* 1: the activity check reads the element's modes */
   /* optional (may be 0): residual, update and output for four elements at once, the same bits lane by lane;
-   * lane l's arguments at arg[4 i + l], its results at res[4 o + l] (generators/c_lanes.py) */
+   * lane l's arguments at arg[4 i + l], its results at res[4 o + l]; the inputs u, time t and coefficients c are
+   * the same for every lane, read from lane 0's (generators/c_lanes.py) */
   ftcas_fn residual4, update4, output4;
 } ftcas_kernel;
 

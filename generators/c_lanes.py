@@ -2,7 +2,8 @@
 
 CasADi writes each function as one operation a line on scalar locals. The same lines on
 ``double __attribute__((vector_size(32)))`` locals evaluate four elements of an array in one pass:
-lane l reads its arguments from ``arg[4 i + l]`` and writes its results to ``res[4 o + l]``. Every
+lane l reads its arguments from ``arg[4 i + l]`` and writes its results to ``res[4 o + l]``; the inputs,
+time and coefficients (arguments 6, 8, 9) are every lane's, read from lane 0's. Every
 operation is IEEE double arithmetic lane by lane, and the functions without a vector form in C (atan2,
 sqrt, fmax, ...) are called lane by lane, so each lane computes the bits the scalar function does: the
 step driver may take either (``ftcas_kernel.residual4``, ``update4``, ``output4``, 0 where a function has a
@@ -34,6 +35,9 @@ _CALL1 = re.compile(rf"^  ({_VAR})=(casadi_sq|sqrt|fabs|casadi_fabs|sin|cos|tan|
                     rf"cosh|floor|ceil|erf|casadi_sign)\(({_VAR})\);$")
 _CALL2 = re.compile(rf"^  ({_VAR})=(atan2|casadi_fmax|casadi_fmin|pow|fmod|copysign)\(({_OPD}),({_OPD})\);$")
 _STORE = re.compile(rf"^  if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=({_VAR});$")
+# the arguments every lane shares (the step driver's convention: one array's inputs u, one call's time t and
+# Jacobian coefficients c): read once and broadcast
+SHARED_ARGS = (6, 8, 9)
 _LOGIC_NAMES = {"<": "lt", "<=": "le", "==": "eq", "!=": "ne", "&&": "and", "||": "or"}
 
 # the lane helpers: a comparison's lanes are 1.0 or 0.0 as CasADi's scalar ones, a select takes the lane of its
@@ -48,6 +52,8 @@ static inline ftcas_vd ftcas_ld4(const double* const* p, int j) {
   if (!p[0]) return ftcas_splat(0.0);
   return (ftcas_vd){p[0][j], p[1][j], p[2][j], p[3][j]};
 }
+/* an argument all four lanes share (SHARED_ARGS) */
+static inline ftcas_vd ftcas_ld1(const double* const* p, int j) { return ftcas_splat(p[0] ? p[0][j] : 0.0); }
 static inline void ftcas_st4(double* const* p, int j, ftcas_vd v) {
   p[0][j] = v[0]; p[1][j] = v[1]; p[2][j] = v[2]; p[3][j] = v[3];
 }
@@ -87,7 +93,8 @@ def _lane_line(line: str) -> str:
     if m := _DECL.match(line):
         return f"  ftcas_vd {m[1]};"
     if m := _LOAD.match(line):
-        return f"  {m[1]}=ftcas_ld4(arg + {LANES * int(m[2])}, {m[3]});"
+        load = "ftcas_ld1" if int(m[2]) in SHARED_ARGS else "ftcas_ld4"
+        return f"  {m[1]}={load}(arg + {LANES * int(m[2])}, {m[3]});"
     if m := _CONST.match(line):
         return f"  {m[1]}=ftcas_splat({m[2]});"
     if m := _ARITH.match(line):
