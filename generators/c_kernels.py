@@ -79,21 +79,38 @@ def _lane_wrappers(kernel) -> dict[str, str]:
 
 
 # C99's fmax / fmin (the other operand where one is NaN), inline: libm's are calls through the PLT that GCC
-# expands only under -ffinite-math-only (about 1 % of a rolling tire's step)
-_MIN_MAX = """
-static inline double ftcas_fmax(double x, double y) { return x > y || y != y ? x : y; }
-static inline double ftcas_fmin(double x, double y) { return x < y || y != y ? x : y; }
+# expands only under -ffinite-math-only (about 1 % of a rolling tire's step).
+# atan2(y, x) near the positive x axis (x > 0, 0 < |y / x| <= 1/4: a belt node's angle to its neighbour or its
+# rim position) by atan's series to the power 25 (the first term left out is 7e-18 of the value there), within
+# an ulp of libm's (tests/test_codegen.py), inline, and the same sum four lanes at a time (generators/c_lanes.py: a vector
+# function calling libm spills every vector register it holds); elsewhere libm's, with its zeros, infinities
+# and NaNs. Sixteenth session: rt 3-4 % faster a step
+ATAN_SERIES = [(-1.0) ** k / (2 * k + 1) for k in range(12, 0, -1)]
+_SERIES = "".join(f"  p = p * u + {c!r};\n" for c in ATAN_SERIES[1:])
+_MIN_MAX = f"""
+static inline double ftcas_fmax(double x, double y) {{ return x > y || y != y ? x : y; }}
+static inline double ftcas_fmin(double x, double y) {{ return x < y || y != y ? x : y; }}
+static inline double ftcas_atan2(double y, double x) {{
+  const double t = y / x, u = t * t;
+  if (!(x > 0.0 && t != 0.0 && fabs(t) <= 0.25)) return atan2(y, x);
+  double p = {ATAN_SERIES[0]!r};
+{_SERIES}  return t + t * (u * p);
+}}
 """
+
+
+_ATAN2_LINE = re.compile(r"^(\s*a\d+=)atan2\(", re.M)
 
 
 def _inline_min_max(body: str) -> str:
     """CasADi's casadi_fmax / casadi_fmin helpers calling the inline versions (each left as it is where its
-    text differs, and the whole body where it has no math.h to put them after)."""
+    text differs, and the whole body where it has no math.h to put them after), its atan2 lines ftcas_atan2."""
     head, sep, rest = body.partition("#include <math.h>\n")
     if not sep:
         return body
     for name in ("fmax", "fmin"):
         rest = rest.replace(f"return {name}(x, y);", f"return ftcas_{name}(x, y);")
+    rest = _ATAN2_LINE.sub(r"\1ftcas_atan2(", rest)
     return head + sep + _MIN_MAX + rest
 
 

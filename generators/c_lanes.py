@@ -33,7 +33,7 @@ _NEG = re.compile(rf"^  ({_VAR})=\(-({_VAR})\);$")
 _SELECT = re.compile(rf"^  ({_VAR})=\(({_VAR})\?({_OPD}):({_OPD})\);$")
 _CALL1 = re.compile(rf"^  ({_VAR})=(casadi_sq|sqrt|fabs|casadi_fabs|sin|cos|tan|asin|acos|atan|exp|log|tanh|sinh|"
                     rf"cosh|floor|ceil|erf|casadi_sign)\(({_VAR})\);$")
-_CALL2 = re.compile(rf"^  ({_VAR})=(atan2|casadi_fmax|casadi_fmin|pow|fmod|copysign)\(({_OPD}),({_OPD})\);$")
+_CALL2 = re.compile(rf"^  ({_VAR})=(atan2|ftcas_atan2|casadi_fmax|casadi_fmin|pow|fmod|copysign)\(({_OPD}),({_OPD})\);$")
 _STORE = re.compile(rf"^  if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=({_VAR});$")
 # the arguments every lane shares (the step driver's convention: one array's inputs u, one call's time t and
 # Jacobian coefficients c): read once and broadcast
@@ -69,6 +69,18 @@ static inline ftcas_vd ftcas_vsel(ftcas_vd c, ftcas_vd a, ftcas_vd b) {
   const ftcas_vm m = c != 0.0;
   return (ftcas_vd)(((ftcas_vm)a & m) | ((ftcas_vm)b & ~m));
 }
+/* ftcas_atan2 (generators/c_kernels.py) on four lanes: its series where every lane lies in its range, the
+ * scalar function lane by lane elsewhere */
+static inline ftcas_vd ftcas_vatan2(ftcas_vd y, ftcas_vd x) {
+  const ftcas_vd t = y / x, u = t * t;
+  const ftcas_vd at = (ftcas_vd)((ftcas_vm)t & ~(ftcas_vm)ftcas_splat(-0.0));
+  const ftcas_vm in = (x > 0.0) & (t != 0.0) & (at <= 0.25);
+  if (in[0] && in[1] && in[2] && in[3]) {
+    ftcas_vd p = ftcas_splat(FTCAS_ATAN_SERIES_0);
+FTCAS_ATAN_SERIES_STEPS    return t + t * (u * p);
+  }
+  return (ftcas_vd){ftcas_atan2(y[0], x[0]), ftcas_atan2(y[1], x[1]), ftcas_atan2(y[2], x[2]), ftcas_atan2(y[3], x[3])};
+}
 #define FTCAS_LANES1(r, f, a) do { const ftcas_vd a_ = (a); \
   r = (ftcas_vd){f(a_[0]), f(a_[1]), f(a_[2]), f(a_[3])}; } while (0)
 #define FTCAS_LANES2(r, f, a, b) do { const ftcas_vd a_ = (a), b_ = (b); \
@@ -83,6 +95,12 @@ EPILOGUE = """#else
 
 class NotVectorisable(ValueError):
     """A line of a generated function the lane rewrite does not know."""
+
+
+def _prelude() -> str:
+    from ftcas.generators.c_kernels import ATAN_SERIES
+    steps = "".join(f"    p = p * u + {c!r};\n" for c in ATAN_SERIES[1:])
+    return PRELUDE.replace("FTCAS_ATAN_SERIES_0", repr(ATAN_SERIES[0])).replace("FTCAS_ATAN_SERIES_STEPS", steps)
 
 
 def _operand(o: str) -> str:
@@ -113,6 +131,8 @@ def _lane_line(line: str) -> str:
         if m[2] == "casadi_sq":
             return f"  {m[1]}=({m[3]}*{m[3]});"
         return f"  FTCAS_LANES1({m[1]}, {m[2]}, {m[3]});"
+    if (m := _CALL2.match(line)) and m[2] == "ftcas_atan2":
+        return f"  {m[1]}=ftcas_vatan2({_operand(m[3])},{_operand(m[4])});"
     if m := _CALL2.match(line):
         return f"  FTCAS_LANES2({m[1]}, {m[2]}, {_operand(m[3])}, {_operand(m[4])});"
     if m := _STORE.match(line):
@@ -150,5 +170,5 @@ def lane_block(body: str, wrappers: list[str]) -> tuple[str, set[str]]:
     """C of the four-lane functions of `wrappers` that have one, inside the compiler guard, and their names."""
     functions = {w: lane_function(body, w) for w in wrappers}
     done = {w for w, f in functions.items() if f is not None}
-    text = PRELUDE + "\n".join(f for f in functions.values() if f is not None) + "\n" + EPILOGUE
+    text = _prelude() + "\n".join(f for f in functions.values() if f is not None) + "\n" + EPILOGUE
     return text, done

@@ -588,3 +588,43 @@ def test_shared_reciprocals_follow_each_value_between_its_assignments():
     assert out[-3:] == ["  return 0;", "}", ""]
     # the Maxwell arm's kernel has one, which test_c_residual_matches_casadi and the Jacobian test check in C
     assert "=(1./" in kernel_source(standard_linear_solid().flatten())
+
+
+def test_inline_atan2_is_libms_within_an_ulp_near_the_x_axis():
+    """The kernels' ftcas_atan2 (generators/c_kernels.py): atan's series where x > 0 and 0 < |y / x| <= 1/4, within
+    an ulp of libm's atan2 there (a million points, uniform in the angle: three in four the same bits), and libm's
+    very bits elsewhere: zeros of either sign, infinities, NaNs, the negative x axis, steep angles."""
+    import ctypes
+
+    from ftcas.generators.c_kernels import _MIN_MAX
+    from ftcas.runtime.build import build_shared
+
+    src = "#include <math.h>\n#include <stddef.h>\n" + _MIN_MAX + (
+        "void both(const double* y, const double* x, double* ours, double* libm, size_t n) {\n"
+        "  for (size_t i = 0; i < n; ++i) { ours[i] = ftcas_atan2(y[i], x[i]); libm[i] = atan2(y[i], x[i]); }\n"
+        "}\n")
+    lib = ctypes.CDLL(str(build_shared({"atan2.c": src}, "ftcas_atan2_test").library))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.both.argtypes = [dp, dp, dp, dp, ctypes.c_size_t]
+
+    def run(y, x):
+        y, x = np.ascontiguousarray(y, float), np.ascontiguousarray(x, float)
+        ours, libm = np.empty_like(y), np.empty_like(y)
+        lib.both(y.ctypes.data_as(dp), x.ctypes.data_as(dp), ours.ctypes.data_as(dp), libm.ctypes.data_as(dp), y.size)
+        return ours, libm
+
+    rng = np.random.default_rng(5)
+    angle = rng.uniform(-np.arctan(0.25), np.arctan(0.25), 1_000_000)
+    scale = 10.0 ** rng.uniform(-6, 6, angle.size)
+    ours, libm = run(scale * np.sin(angle), scale * np.cos(angle))
+    ulps = np.abs(ours - libm) / np.spacing(np.abs(libm))
+    assert ulps.max() <= 1.0 and np.mean(ours == libm) > 0.7
+    specials = np.array([0.0, -0.0, 1.0, -1.0, 0.3, -0.3, 5.0, np.inf, -np.inf, np.nan, 1e-310, -1e-310, 1e300])
+    y, x = np.meshgrid(specials, specials)
+    with np.errstate(all="ignore"):
+        t = y.ravel() / x.ravel()
+    ours, libm = run(y.ravel(), x.ravel())
+    outside = ~((x.ravel() > 0) & (t != 0) & (np.abs(t) <= 0.25))
+    assert np.array_equal(ours[outside].view(np.int64), libm[outside].view(np.int64))
+    inside = ~outside
+    assert np.all(np.abs(ours[inside] - libm[inside]) <= np.spacing(np.abs(libm[inside])))

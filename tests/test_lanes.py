@@ -80,6 +80,44 @@ int every_scalar(const double* a, const double* b, double* out) {
             assert _bits(out[l * n:(l + 1) * n]) == _bits(want), (group[l], out[l * n:(l + 1) * n], want)
 
 
+def test_the_series_atan2_on_four_lanes_is_the_scalar_one():
+    """ftcas_atan2 on four lanes: its series where every lane lies in its range, lane by lane where one does not,
+    the scalar function's bits on each lane either way."""
+    a, b = ca.SX.sym("a"), ca.SX.sym("b")
+    fn = ca.Function("angle", [a, b], [ca.atan2(a, b)])
+    cg = ca.CodeGenerator("angle.c", {"casadi_int": "int", "with_header": False, "with_mem": False,
+                                       "verbose": False, "indent": 2})
+    cg.add(fn)
+    body = _inline_min_max(cg.dump())
+    assert "=ftcas_atan2(" in body and "ftcas_vatan2(" in lane_function(body, "angle")
+    block, _ = lane_block(body, ["angle"])
+    harness = """
+void angle_lanes(const double* y, const double* x, double* out) {
+  const double* arg[8]; double* res[4];
+  for (int l = 0; l < 4; ++l) { arg[l] = y + l; arg[4 + l] = x + l; res[l] = out + l; }
+  angle_x4(arg, res, 0, 0, 0);
+}
+void angle_scalar(const double* y, const double* x, double* out) {
+  const double* arg[2] = {y, x}; double* res[1] = {out};
+  angle(arg, res, 0, 0, 0);
+}
+"""
+    lib = ctypes.CDLL(str(build_shared({"angle.c": body + block + harness}, "ftcas_lanes_angle").library))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.angle_lanes.argtypes = lib.angle_scalar.argtypes = [dp, dp, dp]
+    rng = np.random.default_rng(2)
+    for steep in (0.0, 0.05, 0.5):             # none, some and most lanes outside the series' range
+        for _ in range(500):
+            x = rng.uniform(0.5, 2.0, 4)
+            y = x * rng.uniform(-0.25, 0.25, 4)
+            y[rng.random(4) < steep] *= 40.0
+            out, want = np.zeros(4), np.zeros(4)
+            lib.angle_lanes(y.ctypes.data_as(dp), x.ctypes.data_as(dp), out.ctypes.data_as(dp))
+            for l in range(4):
+                lib.angle_scalar(y[l:].ctypes.data_as(dp), x[l:].ctypes.data_as(dp), want[l:].ctypes.data_as(dp))
+            assert _bits(out) == _bits(want)
+
+
 def test_an_unknown_line_leaves_the_scalar_function():
     """A function with a line the rewrite does not know has no four-lane form (its table entry stays 0)."""
     body = "\n".join([
