@@ -6,6 +6,7 @@ segments. The hand-written step driver and sparse LU in ``codegen/`` are compile
 """
 from __future__ import annotations
 
+import math
 import re
 from collections import Counter
 
@@ -81,36 +82,55 @@ def _lane_wrappers(kernel) -> dict[str, str]:
 # C99's fmax / fmin (the other operand where one is NaN), inline: libm's are calls through the PLT that GCC
 # expands only under -ffinite-math-only (about 1 % of a rolling tire's step).
 # atan2(y, x) near the positive x axis (x > 0, 0 < |y / x| <= 1/4: a belt node's angle to its neighbour or its
-# rim position) by atan's series to the power 25 (the first term left out is 7e-18 of the value there), within
-# an ulp of libm's (tests/test_codegen.py), inline, and the same sum four lanes at a time (generators/c_lanes.py: a vector
-# function calling libm spills every vector register it holds); elsewhere libm's, with its zeros, infinities
-# and NaNs. Sixteenth session: rt 3-4 % faster a step
+# rim position) by atan's series to the power 25 (the first term left out is 7e-18 of the value there), and sin
+# and cos of 0 < |x| <= 1/4 (a tread block's half twist) by theirs to the powers 13 and 14, within an ulp of
+# libm's (tests/test_codegen.py), inline, and the same sums four lanes at a time (generators/c_lanes.py: a
+# vector function calling libm spills every vector register it holds); elsewhere libm's, with its zeros,
+# infinities and NaNs. Sixteenth session: atan2 rt 3-4 % faster a step, sin and cos 1-3 %
 ATAN_SERIES = [(-1.0) ** k / (2 * k + 1) for k in range(12, 0, -1)]
-_SERIES = "".join(f"  p = p * u + {c!r};\n" for c in ATAN_SERIES[1:])
+SIN_SERIES = [(-1.0) ** k / math.factorial(2 * k + 1) for k in range(6, 0, -1)]
+COS_SERIES = [(-1.0) ** k / math.factorial(2 * k) for k in range(7, 0, -1)]
+
+
+def _horner(coefficients, indent="  ") -> str:
+    """p = c0; p = p * u + c1; ...: the series' sum in u = x * x, highest power first"""
+    return f"{indent}double p = {coefficients[0]!r};\n" + "".join(f"{indent}p = p * u + {c!r};\n" for c in coefficients[1:])
+
+
 _MIN_MAX = f"""
 static inline double ftcas_fmax(double x, double y) {{ return x > y || y != y ? x : y; }}
 static inline double ftcas_fmin(double x, double y) {{ return x < y || y != y ? x : y; }}
 static inline double ftcas_atan2(double y, double x) {{
   const double t = y / x, u = t * t;
   if (!(x > 0.0 && t != 0.0 && fabs(t) <= 0.25)) return atan2(y, x);
-  double p = {ATAN_SERIES[0]!r};
-{_SERIES}  return t + t * (u * p);
+{_horner(ATAN_SERIES)}  return t + t * (u * p);
+}}
+static inline double ftcas_sin(double x) {{
+  const double u = x * x;
+  if (!(x != 0.0 && fabs(x) <= 0.25)) return sin(x);
+{_horner(SIN_SERIES)}  return x + x * (u * p);
+}}
+static inline double ftcas_cos(double x) {{
+  const double u = x * x;
+  if (!(fabs(x) <= 0.25)) return cos(x);
+{_horner(COS_SERIES)}  return 1.0 + u * p;
 }}
 """
 
 
-_ATAN2_LINE = re.compile(r"^(\s*a\d+=)atan2\(", re.M)
+_INLINE_CALL = re.compile(r"^(\s*a\d+=)(atan2|sin|cos)\(", re.M)
 
 
 def _inline_min_max(body: str) -> str:
     """CasADi's casadi_fmax / casadi_fmin helpers calling the inline versions (each left as it is where its
-    text differs, and the whole body where it has no math.h to put them after), its atan2 lines ftcas_atan2."""
+    text differs, and the whole body where it has no math.h to put them after), its atan2, sin and cos lines
+    the inline ones."""
     head, sep, rest = body.partition("#include <math.h>\n")
     if not sep:
         return body
     for name in ("fmax", "fmin"):
         rest = rest.replace(f"return {name}(x, y);", f"return ftcas_{name}(x, y);")
-    rest = _ATAN2_LINE.sub(r"\1ftcas_atan2(", rest)
+    rest = _INLINE_CALL.sub(r"\1ftcas_\2(", rest)
     return head + sep + _MIN_MAX + rest
 
 

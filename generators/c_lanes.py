@@ -31,7 +31,7 @@ _LOGIC = re.compile(rf"^  ({_VAR})=\(({_OPD})(<|<=|==|!=|&&|\|\|)({_OPD})\);$")
 _NOT = re.compile(rf"^  ({_VAR})=\(!({_VAR})\);$")
 _NEG = re.compile(rf"^  ({_VAR})=\(-({_VAR})\);$")
 _SELECT = re.compile(rf"^  ({_VAR})=\(({_VAR})\?({_OPD}):({_OPD})\);$")
-_CALL1 = re.compile(rf"^  ({_VAR})=(casadi_sq|sqrt|fabs|casadi_fabs|sin|cos|tan|asin|acos|atan|exp|log|tanh|sinh|"
+_CALL1 = re.compile(rf"^  ({_VAR})=(casadi_sq|ftcas_sin|ftcas_cos|sqrt|fabs|casadi_fabs|sin|cos|tan|asin|acos|atan|exp|log|tanh|sinh|"
                     rf"cosh|floor|ceil|erf|casadi_sign)\(({_VAR})\);$")
 _CALL2 = re.compile(rf"^  ({_VAR})=(atan2|ftcas_atan2|casadi_fmax|casadi_fmin|pow|fmod|copysign)\(({_OPD}),({_OPD})\);$")
 _STORE = re.compile(rf"^  if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=({_VAR});$")
@@ -69,18 +69,7 @@ static inline ftcas_vd ftcas_vsel(ftcas_vd c, ftcas_vd a, ftcas_vd b) {
   const ftcas_vm m = c != 0.0;
   return (ftcas_vd)(((ftcas_vm)a & m) | ((ftcas_vm)b & ~m));
 }
-/* ftcas_atan2 (generators/c_kernels.py) on four lanes: its series where every lane lies in its range, the
- * scalar function lane by lane elsewhere */
-static inline ftcas_vd ftcas_vatan2(ftcas_vd y, ftcas_vd x) {
-  const ftcas_vd t = y / x, u = t * t;
-  const ftcas_vd at = (ftcas_vd)((ftcas_vm)t & ~(ftcas_vm)ftcas_splat(-0.0));
-  const ftcas_vm in = (x > 0.0) & (t != 0.0) & (at <= 0.25);
-  if (in[0] && in[1] && in[2] && in[3]) {
-    ftcas_vd p = ftcas_splat(FTCAS_ATAN_SERIES_0);
-FTCAS_ATAN_SERIES_STEPS    return t + t * (u * p);
-  }
-  return (ftcas_vd){ftcas_atan2(y[0], x[0]), ftcas_atan2(y[1], x[1]), ftcas_atan2(y[2], x[2]), ftcas_atan2(y[3], x[3])};
-}
+FTCAS_SERIES_FUNCTIONS
 #define FTCAS_LANES1(r, f, a) do { const ftcas_vd a_ = (a); \
   r = (ftcas_vd){f(a_[0]), f(a_[1]), f(a_[2]), f(a_[3])}; } while (0)
 #define FTCAS_LANES2(r, f, a, b) do { const ftcas_vd a_ = (a), b_ = (b); \
@@ -97,10 +86,46 @@ class NotVectorisable(ValueError):
     """A line of a generated function the lane rewrite does not know."""
 
 
+def _series_functions() -> str:
+    """ftcas_atan2, ftcas_sin and ftcas_cos (generators/c_kernels.py) on four lanes: their series where every
+    lane lies in its range, the scalar function lane by lane elsewhere (the same operations: the same bits)."""
+    from ftcas.generators.c_kernels import ATAN_SERIES, COS_SERIES, SIN_SERIES
+
+    def horner(coefficients):
+        return f"    ftcas_vd p = ftcas_splat({coefficients[0]!r});\n" + "".join(
+            f"    p = p * u + {c!r};\n" for c in coefficients[1:])
+
+    magnitude = "(ftcas_vd)((ftcas_vm){v} & ~(ftcas_vm)ftcas_splat(-0.0))"
+    lanes = "in[0] && in[1] && in[2] && in[3]"
+    return f"""static inline ftcas_vd ftcas_vatan2(ftcas_vd y, ftcas_vd x) {{
+  const ftcas_vd t = y / x, u = t * t;
+  const ftcas_vm in = (x > 0.0) & (t != 0.0) & ({magnitude.format(v="t")} <= 0.25);
+  if ({lanes}) {{
+{horner(ATAN_SERIES)}    return t + t * (u * p);
+  }}
+  return (ftcas_vd){{ftcas_atan2(y[0], x[0]), ftcas_atan2(y[1], x[1]), ftcas_atan2(y[2], x[2]), ftcas_atan2(y[3], x[3])}};
+}}
+static inline ftcas_vd ftcas_vsin(ftcas_vd x) {{
+  const ftcas_vd u = x * x;
+  const ftcas_vm in = (x != 0.0) & ({magnitude.format(v="x")} <= 0.25);
+  if ({lanes}) {{
+{horner(SIN_SERIES)}    return x + x * (u * p);
+  }}
+  return (ftcas_vd){{ftcas_sin(x[0]), ftcas_sin(x[1]), ftcas_sin(x[2]), ftcas_sin(x[3])}};
+}}
+static inline ftcas_vd ftcas_vcos(ftcas_vd x) {{
+  const ftcas_vd u = x * x;
+  const ftcas_vm in = {magnitude.format(v="x")} <= 0.25;
+  if ({lanes}) {{
+{horner(COS_SERIES)}    return 1.0 + u * p;
+  }}
+  return (ftcas_vd){{ftcas_cos(x[0]), ftcas_cos(x[1]), ftcas_cos(x[2]), ftcas_cos(x[3])}};
+}}
+"""
+
+
 def _prelude() -> str:
-    from ftcas.generators.c_kernels import ATAN_SERIES
-    steps = "".join(f"    p = p * u + {c!r};\n" for c in ATAN_SERIES[1:])
-    return PRELUDE.replace("FTCAS_ATAN_SERIES_0", repr(ATAN_SERIES[0])).replace("FTCAS_ATAN_SERIES_STEPS", steps)
+    return PRELUDE.replace("FTCAS_SERIES_FUNCTIONS\n", _series_functions())
 
 
 def _operand(o: str) -> str:
@@ -130,6 +155,8 @@ def _lane_line(line: str) -> str:
     if m := _CALL1.match(line):
         if m[2] == "casadi_sq":
             return f"  {m[1]}=({m[3]}*{m[3]});"
+        if m[2] in ("ftcas_sin", "ftcas_cos"):
+            return f"  {m[1]}=ftcas_v{m[2][6:]}({m[3]});"
         return f"  FTCAS_LANES1({m[1]}, {m[2]}, {m[3]});"
     if (m := _CALL2.match(line)) and m[2] == "ftcas_atan2":
         return f"  {m[1]}=ftcas_vatan2({_operand(m[3])},{_operand(m[4])});"

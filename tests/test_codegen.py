@@ -628,3 +628,36 @@ def test_inline_atan2_is_libms_within_an_ulp_near_the_x_axis():
     assert np.array_equal(ours[outside].view(np.int64), libm[outside].view(np.int64))
     inside = ~outside
     assert np.all(np.abs(ours[inside] - libm[inside]) <= np.spacing(np.abs(libm[inside])))
+
+
+def test_inline_sin_and_cos_are_libms_within_an_ulp_for_small_angles():
+    """The kernels' ftcas_sin and ftcas_cos (generators/c_kernels.py): their series where 0 < |x| <= 1/4 (cos:
+    |x| <= 1/4), within an ulp of libm's there (a million angles, most of them the same bits), and libm's very
+    bits elsewhere: zeros of either sign, infinities, NaN, large angles."""
+    import ctypes
+
+    from ftcas.generators.c_kernels import _MIN_MAX
+    from ftcas.runtime.build import build_shared
+
+    src = "#include <math.h>\n#include <stddef.h>\n" + _MIN_MAX + (
+        "void both(const double* x, double* ours, double* libm, size_t n) {\n"
+        "  for (size_t i = 0; i < n; ++i) {\n"
+        "    ours[2 * i] = ftcas_sin(x[i]); libm[2 * i] = sin(x[i]);\n"
+        "    ours[2 * i + 1] = ftcas_cos(x[i]); libm[2 * i + 1] = cos(x[i]);\n"
+        "  }\n"
+        "}\n")
+    lib = ctypes.CDLL(str(build_shared({"sincos.c": src}, "ftcas_sincos_test").library))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.both.argtypes = [dp, dp, dp, ctypes.c_size_t]
+
+    def run(x):
+        x = np.ascontiguousarray(x, float)
+        ours, libm = np.empty(2 * x.size), np.empty(2 * x.size)
+        lib.both(x.ctypes.data_as(dp), ours.ctypes.data_as(dp), libm.ctypes.data_as(dp), x.size)
+        return ours, libm
+
+    x = np.random.default_rng(6).uniform(-0.25, 0.25, 1_000_000)
+    ours, libm = run(x)
+    assert np.all(np.abs(ours - libm) <= np.spacing(np.abs(libm))) and np.mean(ours == libm) > 0.9
+    ours, libm = run([0.0, -0.0, np.inf, -np.inf, np.nan, 0.3, -0.3, 3.0, 1e6])
+    assert np.array_equal(ours.view(np.int64), libm.view(np.int64))

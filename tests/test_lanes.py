@@ -80,21 +80,23 @@ int every_scalar(const double* a, const double* b, double* out) {
             assert _bits(out[l * n:(l + 1) * n]) == _bits(want), (group[l], out[l * n:(l + 1) * n], want)
 
 
-def test_the_series_atan2_on_four_lanes_is_the_scalar_one():
-    """ftcas_atan2 on four lanes: its series where every lane lies in its range, lane by lane where one does not,
-    the scalar function's bits on each lane either way."""
+def test_the_series_functions_on_four_lanes_are_the_scalar_ones():
+    """ftcas_atan2, ftcas_sin and ftcas_cos on four lanes: their series where every lane lies in its range, lane by
+    lane where one does not, the scalar functions' bits on each lane either way."""
     a, b = ca.SX.sym("a"), ca.SX.sym("b")
-    fn = ca.Function("angle", [a, b], [ca.atan2(a, b)])
+    fn = ca.Function("angle", [a, b], [ca.vertcat(ca.atan2(a, b), ca.sin(a), ca.cos(a))])
     cg = ca.CodeGenerator("angle.c", {"casadi_int": "int", "with_header": False, "with_mem": False,
                                        "verbose": False, "indent": 2})
     cg.add(fn)
     body = _inline_min_max(cg.dump())
-    assert "=ftcas_atan2(" in body and "ftcas_vatan2(" in lane_function(body, "angle")
+    assert all(f"=ftcas_{f}(" in body for f in ("atan2", "sin", "cos"))
+    lane = lane_function(body, "angle")
+    assert all(f"ftcas_v{f}(" in lane for f in ("atan2", "sin", "cos"))
     block, _ = lane_block(body, ["angle"])
     harness = """
 void angle_lanes(const double* y, const double* x, double* out) {
   const double* arg[8]; double* res[4];
-  for (int l = 0; l < 4; ++l) { arg[l] = y + l; arg[4 + l] = x + l; res[l] = out + l; }
+  for (int l = 0; l < 4; ++l) { arg[l] = y + l; arg[4 + l] = x + l; res[l] = out + 3 * l; }
   angle_x4(arg, res, 0, 0, 0);
 }
 void angle_scalar(const double* y, const double* x, double* out) {
@@ -106,15 +108,15 @@ void angle_scalar(const double* y, const double* x, double* out) {
     dp = ctypes.POINTER(ctypes.c_double)
     lib.angle_lanes.argtypes = lib.angle_scalar.argtypes = [dp, dp, dp]
     rng = np.random.default_rng(2)
-    for steep in (0.0, 0.05, 0.5):             # none, some and most lanes outside the series' range
+    for steep in (0.0, 0.05, 0.5):             # none, some and most lanes outside the series' ranges
         for _ in range(500):
             x = rng.uniform(0.5, 2.0, 4)
             y = x * rng.uniform(-0.25, 0.25, 4)
             y[rng.random(4) < steep] *= 40.0
-            out, want = np.zeros(4), np.zeros(4)
+            out, want = np.zeros(12), np.zeros(12)
             lib.angle_lanes(y.ctypes.data_as(dp), x.ctypes.data_as(dp), out.ctypes.data_as(dp))
             for l in range(4):
-                lib.angle_scalar(y[l:].ctypes.data_as(dp), x[l:].ctypes.data_as(dp), want[l:].ctypes.data_as(dp))
+                lib.angle_scalar(y[l:].ctypes.data_as(dp), x[l:].ctypes.data_as(dp), want[3 * l:].ctypes.data_as(dp))
             assert _bits(out) == _bits(want)
 
 
