@@ -92,16 +92,28 @@ void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, doub
  *
  * plan layout (ints):
  *   row_op[n + 1]         row i's groups: ops[row_op[i] .. row_op[i + 1])
- *   sol_ptr[2 n + 1]      the solve's chunks of row i: its L part sol_ptr[2 i] .. sol_ptr[2 i + 1], its strict
- *                         U part .. sol_ptr[2 i + 2]
+ *   blk_ptr[2 nb + 1]     the solve's tiles of block b (nb = n / 4 blocks): its L part blk_ptr[2 b] ..
+ *                         blk_ptr[2 b + 1], its U part .. blk_ptr[2 b + 2]
  *   ops[row_op[n]]        per group: g, q (position of (i, k_0); the group's entries follow it), the
  *                         FTCAS_LU_TRI positions of U(k_s, k_t) for s < t (-1: none), the number of runs,
  *                         and per run: dst, len, FTCAS_LU_GROUP source positions (-1: not in that row)
- *   sol_col[nchunks]      first column of each chunk
- *   sol_src[FTCAS_LU_CHUNK nchunks + 2 n]  the lu position of each chunk entry, then of each row part's
- *                         nearest entry (L: column i - 1, U: column i + 1); nnz_lu: none (a zero)
+ *   tile_col[ntiles]      first column of each tile
+ *   tile_src[16 ntiles + 32 nb]  the lu position of each tile entry (column by column, the block's four rows
+ *                         in each), then per block the positions of its own 4 x 4 entries, row by row, for its
+ *                         L triangle and again for its U triangle; nnz_lu: none (a zero)
  * The planned factorisation writes a zero at lu[nnz_lu] and after it the solve's copy of the factors in that
- * layout: FTCAS_LU_CHUNK values per chunk, then the 2 n nearest entries.
+ * layout: 16 values a tile, then per block the inverses of its L and U triangles, column by column.
+ *
+ * The solve: rows [0, m), m = n % 4, one at a time from the factors as they lie; then blocks of four rows
+ * [m + 4 b, m + 4 b + 4), the block's four rows the four lanes of a vector. Its L part left of it and its U
+ * part right of it come in tiles of four consecutive columns (zeros where a row lacks one): a tile is four
+ * vector multiply-adds into four partial sums, one per column, with no sum across lanes; its own rows take
+ * the inverse of the block's triangle (four products and a sum in a tree), so that a block waits on the one
+ * before it for one tile and one such product, not for four rows one after the other. Against rows one at a
+ * time in chunks of four columns (a dot product, its lanes summed, and a chain of one row after the other):
+ * 6.0 against 8.3 us on the rt set's pattern alone, 15.1 against 21.3 on the standard one, with half again
+ * as many values (the zeros of the tiles; sixteenth session). The inverses round otherwise than a
+ * substitution, within the factors' own rounding (tests/test_sparse_lu.py: solves to 1e-12 of numpy's).
  */
 #define FTCAS_LU_GROUP 4
 #define FTCAS_LU_TRI (FTCAS_LU_GROUP * (FTCAS_LU_GROUP - 1) / 2)
@@ -112,8 +124,8 @@ void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, doub
 /* runs are at most this long: a source row a run lacks reads zeros from no_row */
 #define FTCAS_LU_MAX_RUN 512
 static const double no_row[FTCAS_LU_MAX_RUN];
-/* the solve reads the factors in chunks of this many consecutive columns (zeros where a row has none) */
-#define FTCAS_LU_CHUNK 4
+/* the solve's blocks of rows and its tiles of columns */
+#define FTCAS_LU_BLOCK 4
 
 /* one group's entry of the plan at emit (NULL: count only): the group of the g L entries of row i from
    position q; iwork holds row i's column -> position map. Returns the ints written. */
@@ -176,53 +188,81 @@ static long group_op(const ftcas_lu_pattern* p, int q, int g, const int* iwork, 
   return o;
 }
 
-/* The solve's layout of one row part (half 0: L of row i, 1: strict U): its nearest entry (column i - 1 or
-   i + 1) apart, *near its position, and the others in chunks of FTCAS_LU_CHUNK consecutive columns from col[c]
-   (pos: FTCAS_LU_CHUNK positions per chunk). A column the row lacks reads position nnz_lu, where the
-   factorisation keeps a zero. The nearest entry waits for the row just solved: subtracted last and alone, it
-   keeps the row-to-row dependency one multiply and one subtraction long, and an L chunk ends before column
-   i - 1 so that no chunk waits for it. Against
-   runs of any length (a loop and a remainder per run, about 1.4 cycles per entry; the rt set's rows have 2.7
-   runs of 6 entries a part), the solve took 8.4 against 13.1 us on the rt set's pattern alone, 30.9 against
-   36.4 thousand cycles inside its steps, and the copy adds some 31 thousand cycles to a factorisation (one
-   per 14 solves there). Needs n >= FTCAS_LU_CHUNK. Returns the chunks (col, pos NULL: count only). */
-static int row_chunks(const ftcas_lu_pattern* p, int i, int half, int* col, int* pos, int* near) {
-  const int n = p->n, K = FTCAS_LU_CHUNK;
-  int a = half ? p->diag[i] + 1 : p->rowptr[i], a1 = half ? p->rowptr[i + 1] : p->diag[i];
-  *near = p->nnz_lu;
-  if (!half && a1 > a && p->colind[a1 - 1] == i - 1) *near = --a1;
-  if (half && a < a1 && p->colind[a] == i + 1) *near = a++;
-  int chunks = 0;
-  while (a < a1) {
-    int c0 = p->colind[a];
-    if (!half && c0 + K > i - 1) c0 = i - 1 - K;
-    if (c0 + K > n) c0 = n - K;
-    if (c0 < 0) c0 = 0;
-    if (pos)
-      for (int j = 0; j < K; ++j) pos[K * chunks + j] = p->nnz_lu;
-    for (; a < a1 && p->colind[a] < c0 + K; ++a)
-      if (pos) pos[K * chunks + p->colind[a] - c0] = a;
-    if (col) col[chunks] = c0;
-    ++chunks;
+/* The tiles of one part of block b (half 0: L, left of it; 1: U, right of it) at col, pos (NULL: count only):
+   greedily from the lowest column the part has, four consecutive columns a tile, moved left (L) or right (U) to
+   stay off the block's own columns where the matrix's edge allows (its entries there are the triangle's: zeros
+   in the tile, as columns a row lacks). iwork: -1 everywhere (left so). Returns the tiles. */
+static int block_tiles(const ftcas_lu_pattern* p, int b, int half, int* col, int* pos, int* iwork) {
+  const int n = p->n, K = FTCAS_LU_BLOCK, r0 = n % K + K * b;
+  /* the part's columns, marked in iwork (-2), then visited in order */
+  int lo = n, hi = -1;
+  for (int l = 0; l < K; ++l) {
+    const int i = r0 + l;
+    const int q0 = half ? p->diag[i] + 1 : p->rowptr[i], q1 = half ? p->rowptr[i + 1] : p->diag[i];
+    for (int q = q0; q < q1; ++q) {
+      const int c = p->colind[q];
+      if (half ? c < r0 + K : c >= r0) continue;     /* the block's own: its triangle */
+      iwork[c] = -2;
+      if (c < lo) lo = c;
+      if (c > hi) hi = c;
+    }
   }
-  return chunks;
+  int tiles = 0;
+  for (int c = lo; c <= hi; ++c) {
+    if (iwork[c] != -2) continue;
+    int c0 = c;
+    if (!half && c0 + K > r0) c0 = r0 - K;
+    if (half && c0 + K > n) c0 = n - K;
+    if (c0 < 0) c0 = 0;
+    if (col) col[tiles] = c0;
+    /* the tile's columns: those of [c0, c0 + 4) no tile before took (a tile moved left may reach into one) */
+    if (pos) {
+      for (int l = 0; l < K; ++l) {
+        const int i = r0 + l;
+        for (int j = 0; j < K; ++j) pos[K * K * tiles + K * j + l] = p->nnz_lu;
+        const int q0 = half ? p->diag[i] + 1 : p->rowptr[i], q1 = half ? p->rowptr[i + 1] : p->diag[i];
+        for (int q = q0; q < q1; ++q) {
+          const int cq = p->colind[q];
+          if (cq >= c0 && cq < c0 + K && iwork[cq] == -2) pos[K * K * tiles + K * (cq - c0) + l] = q;
+        }
+      }
+    }
+    for (int j = c0; j < c0 + K && j <= hi; ++j) iwork[j] = -1;
+    ++tiles;
+    if (c < c0 + K - 1) c = c0 + K - 1;
+  }
+  for (int c = lo; c <= hi; ++c) iwork[c] = -1;
+  return tiles;
+}
+
+/* block b's own 4 x 4 entries, row by row, at pos (nnz_lu where the pattern has none): half 0 the strictly lower
+   ones (its L triangle), 1 those on and above the diagonal (U) */
+static void block_triangle(const ftcas_lu_pattern* p, int b, int half, int* pos) {
+  const int K = FTCAS_LU_BLOCK, r0 = p->n % K + K * b;
+  for (int l = 0; l < K; ++l) {
+    for (int k = 0; k < K; ++k) pos[K * l + k] = p->nnz_lu;
+    for (int q = p->rowptr[r0 + l]; q < p->rowptr[r0 + l + 1]; ++q) {
+      const int k = p->colind[q] - r0;
+      if (k >= 0 && k < K && (half ? k >= l : k < l)) pos[K * l + k] = q;
+    }
+  }
 }
 
 /* where the plan's sections start (layout above) */
-static long sol_ptr_at(int n) { return n + 1L; }
-static long ops_at(int n) { return 3L * n + 2; }
+static long blk_ptr_at(int n) { return n + 1L; }
+static long ops_at(int n) { return n + 1L + 2L * (n / FTCAS_LU_BLOCK) + 1; }
 
-/* one pass over the pattern: counts (plan NULL: *nops_out the ops' ints, *nchunks_out the chunks), or writes
-   the plan (of the counted size, nops and nchunks as counted before) */
-static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nops, long nchunks, int* iwork, long* nops_out,
-                      long* nchunks_out) {
-  const int n = p->n, K = FTCAS_LU_CHUNK;
-  long kops = 0, kch = 0;
+/* one pass over the pattern: counts (plan NULL: *nops_out the ops' ints, *ntiles_out the tiles), or writes
+   the plan (of the counted size, nops and ntiles as counted before) */
+static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nops, long ntiles, int* iwork, long* nops_out,
+                      long* ntiles_out) {
+  const int n = p->n, K = FTCAS_LU_BLOCK, nb = n / K;
+  long kops = 0, kt = 0;
   int* row_op = plan;
-  int* sol_ptr = plan ? plan + sol_ptr_at(n) : NULL;
+  int* blk_ptr = plan ? plan + blk_ptr_at(n) : NULL;
   int* ops = plan ? plan + ops_at(n) : NULL;
-  int* sol_col = plan ? ops + nops : NULL;
-  int* sol_src = plan ? sol_col + nchunks : NULL;
+  int* tile_col = plan ? ops + nops : NULL;
+  int* tile_src = plan ? tile_col + ntiles : NULL;
   for (int i = 0; i < n; ++i) {
     for (int q = p->rowptr[i]; q < p->rowptr[i + 1]; ++q) iwork[p->colind[q]] = q;
     if (plan) row_op[i] = (int)kops;
@@ -230,35 +270,35 @@ static long plan_pass(const ftcas_lu_pattern* p, int* plan, long nops, long nchu
       const int g = p->diag[i] - q < FTCAS_LU_GROUP ? p->diag[i] - q : FTCAS_LU_GROUP;
       kops += group_op(p, q, g, iwork, plan ? ops + kops : NULL);
     }
-    for (int half = 0; half < 2; ++half) {
-      int near;
-      if (plan) sol_ptr[2 * i + half] = (int)kch;
-      /* a matrix smaller than a chunk is solved from the factors as they lie (ftcas_lu_solve_planned) */
-      if (n >= K) kch += row_chunks(p, i, half, plan ? sol_col + kch : NULL, plan ? sol_src + K * kch : NULL, &near);
-      else near = p->nnz_lu;
-      if (plan) sol_src[K * nchunks + 2 * i + half] = near;
-    }
   }
+  for (int i = 0; i < n; ++i) iwork[i] = -1;
+  for (int b = 0; b < nb; ++b)
+    for (int half = 0; half < 2; ++half) {
+      if (plan) blk_ptr[2 * b + half] = (int)kt;
+      kt += block_tiles(p, b, half, plan ? tile_col + kt : NULL, plan ? tile_src + K * K * kt : NULL, iwork);
+      if (plan) block_triangle(p, b, half, tile_src + K * K * ntiles + 2L * K * K * b + K * K * half);
+    }
   if (plan) {
     row_op[n] = (int)kops;
-    sol_ptr[2 * n] = (int)kch;
+    blk_ptr[2 * nb] = (int)kt;
   }
   if (nops_out) *nops_out = kops;
-  if (nchunks_out) *nchunks_out = kch;
-  return ops_at(n) + kops + kch + K * kch + 2L * n;
+  if (ntiles_out) *ntiles_out = kt;
+  return ops_at(n) + kops + kt + (long)K * K * kt + 2L * K * K * nb;
 }
 
 long ftcas_lu_plan_size(const ftcas_lu_pattern* p, int* iwork) { return plan_pass(p, NULL, 0, 0, iwork, NULL, NULL); }
 
 void ftcas_lu_plan_build(const ftcas_lu_pattern* p, int* plan, int* iwork) {
-  long nops = 0, nchunks = 0;
-  plan_pass(p, NULL, 0, 0, iwork, &nops, &nchunks);
-  plan_pass(p, plan, nops, nchunks, iwork, NULL, NULL);
+  long nops = 0, ntiles = 0;
+  plan_pass(p, NULL, 0, 0, iwork, &nops, &ntiles);
+  plan_pass(p, plan, nops, ntiles, iwork, NULL, NULL);
 }
 
 long ftcas_lu_planned_size(const ftcas_lu_pattern* p, const int* plan) {
-  const long nchunks = plan[sol_ptr_at(p->n) + 2 * p->n];
-  return (long)p->nnz_lu + 1 + FTCAS_LU_CHUNK * nchunks + 2L * p->n;
+  const int K = FTCAS_LU_BLOCK, nb = p->n / K;
+  const long ntiles = plan[blk_ptr_at(p->n) + 2 * nb];
+  return (long)p->nnz_lu + 1 + (long)K * K * ntiles + 2L * K * K * nb;
 }
 
 /* four independent partial results break the add / max latency chains of the row loops */
@@ -349,115 +389,171 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
     }
     inv_pivot[i] = 1.0 / lu[d];
   }
-  /* the solve's copy of the factors, in its chunks */
-  const long nchunks = plan[sol_ptr_at(n) + 2 * n];
-  const int* sol_src = ops + row_op[n] + nchunks;
+  /* the solve's copy of the factors, in its tiles, and the inverses of the blocks' triangles */
+  const int K = FTCAS_LU_BLOCK, nb = n / K;
+  const long ntiles = plan[blk_ptr_at(n) + 2 * nb];
+  const int* tile_src = ops + row_op[n] + ntiles;
   double* sol = lu + nnz + 1;
-  lu[nnz] = 0.0;                      /* read where a chunk has no entry */
-  for (long k = 0; k < FTCAS_LU_CHUNK * nchunks + 2L * n; ++k) sol[k] = lu[sol_src[k]];
+  lu[nnz] = 0.0;                      /* read where a tile has no entry */
+  for (long k = 0; k < (long)K * K * ntiles; ++k) sol[k] = lu[tile_src[k]];
+  double* inv = sol + (long)K * K * ntiles;
+  const int* tri = tile_src + (long)K * K * ntiles;
+  for (int b = 0; b < nb; ++b, inv += 2 * K * K, tri += 2 * K * K) {
+    const int r0 = n % K + K * b;
+    /* column k of L^-1 (unit lower): L y = e_k from the top; of U^-1: U y = e_k from the bottom, by the
+       pivots' reciprocals; both column by column, rows as lanes */
+    for (int k = 0; k < K; ++k) {
+      double* y = inv + K * k;
+      for (int l = 0; l < K; ++l) {
+        double v = l == k ? 1.0 : 0.0;
+        for (int j = 0; j < l; ++j) v -= lu[tri[K * l + j]] * y[j];
+        y[l] = v;
+      }
+      double* z = inv + K * K + K * k;
+      for (int l = K - 1; l >= 0; --l) {
+        double v = l == k ? 1.0 : 0.0;
+        for (int j = l + 1; j < K; ++j) v -= lu[tri[K * K + K * l + j]] * z[j];
+        z[l] = v * inv_pivot[r0 + l];
+      }
+    }
+  }
   return FTCAS_LU_OK;
 }
 
-/* s - the sum of a row part's chunks (values FTCAS_LU_CHUNK at a time from val, columns from col) times work:
-   four partial sums, one per chunk position, which a compiler keeps in two vector registers */
+/* Four lanes: GCC's vector type (two SSE2 operations a lane pair on x86-64 without AVX2, NEON on AArch64), or
+ * four doubles one after the other elsewhere; the same operations lane by lane in the same order either way,
+ * so the same bits */
 #if defined(__GNUC__) && !defined(FTCAS_NO_VECTOR)
-/* two lanes at a time (SSE2 on x86-64, NEON on AArch64, scalar pairs elsewhere): the same products and
- * partial sums in the same order as the scalar loop below, so the same bits */
-typedef double ftcas_v2 __attribute__((vector_size(16), aligned(8)));
-static inline double chunk_dot2(const double* val, const int* col, int c0, int c1, const double* work, double s) {
-  ftcas_v2 s01 = {0.0, 0.0}, s23 = {0.0, 0.0};
-  for (int c = c0; c < c1; ++c) {
-    const double* v = val + FTCAS_LU_CHUNK * c;
-    const double* w = work + col[c];
-    s01 += *(const ftcas_v2*)v * *(const ftcas_v2*)w;
-    s23 += *(const ftcas_v2*)(v + 2) * *(const ftcas_v2*)(w + 2);
-  }
-  return s - ((s01[0] + s01[1]) + (s23[0] + s23[1]));
-}
-#if defined(__x86_64__) && !defined(__clang__) && !defined(FTCAS_NO_AVX2)
-/* On x86-64, the solve also in an AVX2 build, taken where the processor has it (ftcas_lu_solve_planned_in): a
- * chunk loaded and multiplied at once, in the same order of operations, so the same bits (ISO C mode, -std=c99,
- * contracts no a * b + c into fused multiply-adds, and AVX2 has none). Rolling tire, one instance: 1.5-3 %
- * faster a step (the solves are some 17 % of it, three a step; the solve alone: 8.3 against 9.2 us on the rt
- * set's pattern, 21.3 against 24.3 on the standard one. A four-lane vector in the default build, two SSE2
- * operations, took 15 us; the solve
- * was no faster with two partial sums a lane, nor with the entries of up to 16 rows just solved taken one by
- * one instead of the nearest alone: fifteenth session) */
-#define FTCAS_SOLVE_AVX2 1
+#if !defined(__clang__)
+/* the helpers taking and returning four-lane vectors are inlined: no call passes one, whatever the ABI */
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
 typedef double ftcas_v4 __attribute__((vector_size(32), aligned(8)));
-static inline double chunk_dot4(const double* val, const int* col, int c0, int c1, const double* work, double s) {
-  ftcas_v4 sum = {0.0, 0.0, 0.0, 0.0};
-  for (int c = c0; c < c1; ++c) sum += *(const ftcas_v4*)(val + FTCAS_LU_CHUNK * c) * *(const ftcas_v4*)(work + col[c]);
-  return s - ((sum[0] + sum[1]) + (sum[2] + sum[3]));
-}
-#endif
+#define V4_LOAD(p) (*(const ftcas_v4*)(p))
+#define V4_STORE(p, v) (*(ftcas_v4*)(p) = (v))
+#define V4_SPLAT(x) ((ftcas_v4){(x), (x), (x), (x)})
+#define V4_LANE(v, l) ((v)[l])
+#define V4_MUL(a, b) ((a) * (b))
+#define V4_ADD(a, b) ((a) + (b))
+#define V4_SUB(a, b) ((a) - (b))
+#define V4_ZERO ((ftcas_v4){0.0, 0.0, 0.0, 0.0})
 #else
-static inline double chunk_dot2(const double* val, const int* col, int c0, int c1, const double* work, double s) {
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-  for (int c = c0; c < c1; ++c) {
-    const double* v = val + FTCAS_LU_CHUNK * c;
-    const double* w = work + col[c];
-    s0 += v[0] * w[0];
-    s1 += v[1] * w[1];
-    s2 += v[2] * w[2];
-    s3 += v[3] * w[3];
-  }
-  return s - ((s0 + s1) + (s2 + s3));
+typedef struct {
+  double v[4];
+} ftcas_v4;
+static inline ftcas_v4 v4_load(const double* p) { ftcas_v4 r = {{p[0], p[1], p[2], p[3]}}; return r; }
+static inline void v4_store(double* p, ftcas_v4 a) { p[0] = a.v[0]; p[1] = a.v[1]; p[2] = a.v[2]; p[3] = a.v[3]; }
+static inline ftcas_v4 v4_splat(double x) { ftcas_v4 r = {{x, x, x, x}}; return r; }
+static inline ftcas_v4 v4_mul(ftcas_v4 a, ftcas_v4 b) {
+  ftcas_v4 r = {{a.v[0] * b.v[0], a.v[1] * b.v[1], a.v[2] * b.v[2], a.v[3] * b.v[3]}};
+  return r;
 }
+static inline ftcas_v4 v4_add(ftcas_v4 a, ftcas_v4 b) {
+  ftcas_v4 r = {{a.v[0] + b.v[0], a.v[1] + b.v[1], a.v[2] + b.v[2], a.v[3] + b.v[3]}};
+  return r;
+}
+static inline ftcas_v4 v4_sub(ftcas_v4 a, ftcas_v4 b) {
+  ftcas_v4 r = {{a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2], a.v[3] - b.v[3]}};
+  return r;
+}
+#define V4_LOAD(p) v4_load(p)
+#define V4_STORE(p, a) v4_store((p), (a))
+#define V4_SPLAT(x) v4_splat(x)
+#define V4_LANE(a, l) ((a).v[l])
+#define V4_MUL(a, b) v4_mul((a), (b))
+#define V4_ADD(a, b) v4_add((a), (b))
+#define V4_SUB(a, b) v4_sub((a), (b))
+#define V4_ZERO v4_splat(0.0)
 #endif
+
+#ifdef __GNUC__
+#define FTCAS_ALWAYS_INLINE __attribute__((always_inline))
+#else
+#define FTCAS_ALWAYS_INLINE
+#endif
+
+/* c - (its tiles t0 .. t1 times work): a partial sum per column of a tile, summed at the end */
+static inline FTCAS_ALWAYS_INLINE ftcas_v4 block_part(const double* val, const int* col, int t0, int t1,
+                                                      const double* work, ftcas_v4 c) {
+  ftcas_v4 s0 = V4_ZERO, s1 = V4_ZERO, s2 = V4_ZERO, s3 = V4_ZERO;
+#define FTCAS_TILE(t)                                                   \
+  do {                                                                  \
+    const double* v = val + 16L * (t);                                  \
+    const double* w = work + col[t];                                    \
+    s0 = V4_ADD(s0, V4_MUL(V4_LOAD(v), V4_SPLAT(w[0])));                \
+    s1 = V4_ADD(s1, V4_MUL(V4_LOAD(v + 4), V4_SPLAT(w[1])));            \
+    s2 = V4_ADD(s2, V4_MUL(V4_LOAD(v + 8), V4_SPLAT(w[2])));            \
+    s3 = V4_ADD(s3, V4_MUL(V4_LOAD(v + 12), V4_SPLAT(w[3])));           \
+  } while (0)
+  /* the tiles in order, the count's remainder of four first and then four at a time: a block's count (0 to 10
+     on a tire ring, in a pattern of the ring's rows) ended a loop of one tile an iteration at a mispredicted
+     branch too often (fixed counts: 4.0 against 6.0 us a solve on the rt set's pattern) */
+  int t = t0;
+  switch ((t1 - t0) & 3) {
+    case 3: FTCAS_TILE(t); ++t; /* fall through */
+    case 2: FTCAS_TILE(t); ++t; /* fall through */
+    case 1: FTCAS_TILE(t); ++t; /* fall through */
+    default: break;
+  }
+  for (; t < t1; t += 4) {
+    FTCAS_TILE(t);
+    FTCAS_TILE(t + 1);
+    FTCAS_TILE(t + 2);
+    FTCAS_TILE(t + 3);
+  }
+#undef FTCAS_TILE
+  return V4_SUB(c, V4_ADD(V4_ADD(s0, s1), V4_ADD(s2, s3)));
+}
+
+/* the triangle's inverse (four columns) times c */
+static inline FTCAS_ALWAYS_INLINE ftcas_v4 block_inverse(const double* inv, ftcas_v4 c) {
+  return V4_ADD(V4_ADD(V4_MUL(V4_LOAD(inv), V4_SPLAT(V4_LANE(c, 0))), V4_MUL(V4_LOAD(inv + 4), V4_SPLAT(V4_LANE(c, 1)))),
+                V4_ADD(V4_MUL(V4_LOAD(inv + 8), V4_SPLAT(V4_LANE(c, 2))), V4_MUL(V4_LOAD(inv + 12), V4_SPLAT(V4_LANE(c, 3)))));
+}
 
 void ftcas_lu_solve_planned(const ftcas_lu_pattern* p, const int* plan, const double* lu, const double* inv_pivot,
                             double* b, double* work) {
   ftcas_lu_solve_planned_in(p, p->perm, plan, lu, inv_pivot, b, work);
 }
 
-#ifdef FTCAS_SOLVE_AVX2
-#define CHUNK_DOT(...) (wide ? chunk_dot4(__VA_ARGS__) : chunk_dot2(__VA_ARGS__))
-#else
-#define CHUNK_DOT(...) chunk_dot2(__VA_ARGS__)
-#endif
-#ifdef __GNUC__
-#define FTCAS_ALWAYS_INLINE __attribute__((always_inline))
-#else
-#define FTCAS_ALWAYS_INLINE
-#endif
-/* the solve, with four-lane chunks where wide (inlined into a build of each kind) */
+/* the solve (layout above; inlined into a build of each kind) */
 static inline FTCAS_ALWAYS_INLINE void solve_in(const ftcas_lu_pattern* p, const int* perm, const int* plan,
-                                                const double* lu, const double* inv_pivot, double* b, double* work,
-                                                int wide) {
-  (void)wide;
-  const int n = p->n;
-  const int* sol_ptr = plan + sol_ptr_at(n);
-  const int* sol_col = plan + ops_at(n) + plan[n];
+                                                const double* lu, const double* inv_pivot, double* b, double* work) {
+  const int n = p->n, K = FTCAS_LU_BLOCK, nb = n / K, m = n % K;
+  const int* blk_ptr = plan + blk_ptr_at(n);
+  const int* tile_col = plan + ops_at(n) + plan[n];
   const double* val = lu + p->nnz_lu + 1;
-  const double* near = val + FTCAS_LU_CHUNK * (long)sol_ptr[2 * n];
+  const double* inv = val + 16L * blk_ptr[2 * nb];
   for (int i = 0; i < n; ++i) work[i] = b[perm[i]];
-  if (n >= FTCAS_LU_CHUNK) {
-    for (int i = 0; i < n; ++i) {
-      const double s = CHUNK_DOT(val, sol_col, sol_ptr[2 * i], sol_ptr[2 * i + 1], work, work[i]);
-      work[i] = i > 0 ? s - near[2 * i] * work[i - 1] : s;
-    }
-    for (int i = n - 1; i >= 0; --i) {
-      const double s = CHUNK_DOT(val, sol_col, sol_ptr[2 * i + 1], sol_ptr[2 * i + 2], work, work[i]);
-      work[i] = (i + 1 < n ? s - near[2 * i + 1] * work[i + 1] : s) * inv_pivot[i];
-    }
-  } else {                            /* smaller than a chunk: the factors as they lie */
-    for (int i = 0; i < n; ++i)
-      for (int q = p->rowptr[i]; q < p->diag[i]; ++q) work[i] -= lu[q] * work[p->colind[q]];
-    for (int i = n - 1; i >= 0; --i) {
-      for (int q = p->diag[i] + 1; q < p->rowptr[i + 1]; ++q) work[i] -= lu[q] * work[p->colind[q]];
-      work[i] *= inv_pivot[i];
-    }
+  for (int i = 0; i < m; ++i)         /* the rows before the first block: from the factors as they lie */
+    for (int q = p->rowptr[i]; q < p->diag[i]; ++q) work[i] -= lu[q] * work[p->colind[q]];
+  for (int k = 0; k < nb; ++k) {
+    double* x = work + m + K * k;
+    const ftcas_v4 c = block_part(val, tile_col, blk_ptr[2 * k], blk_ptr[2 * k + 1], work, V4_LOAD(x));
+    V4_STORE(x, block_inverse(inv + 32L * k, c));
+  }
+  for (int k = nb - 1; k >= 0; --k) {
+    double* x = work + m + K * k;
+    const ftcas_v4 c = block_part(val, tile_col, blk_ptr[2 * k + 1], blk_ptr[2 * k + 2], work, V4_LOAD(x));
+    V4_STORE(x, block_inverse(inv + 32L * k + 16, c));
+  }
+  for (int i = m - 1; i >= 0; --i) {
+    for (int q = p->diag[i] + 1; q < p->rowptr[i + 1]; ++q) work[i] -= lu[q] * work[p->colind[q]];
+    work[i] *= inv_pivot[i];
   }
   for (int i = 0; i < n; ++i) b[perm[i]] = work[i];
 }
-#undef CHUNK_DOT
 
-#ifdef FTCAS_SOLVE_AVX2
+/* On x86-64, the solve also in an AVX2 build, taken where the processor has it: a lane quadruple at once
+ * instead of two pairs, the same operations (ISO C mode, -std=c99, contracts no a * b + c into fused
+ * multiply-adds, and AVX2 has none), so the same bits */
+#if defined(__GNUC__) && !defined(FTCAS_NO_VECTOR) && defined(__x86_64__) && !defined(__clang__) && \
+    !defined(FTCAS_NO_AVX2)
+#define FTCAS_SOLVE_AVX2 1
 __attribute__((target("avx2"))) static void solve_in_avx2(const ftcas_lu_pattern* p, const int* perm,
                                                           const int* plan, const double* lu,
                                                           const double* inv_pivot, double* b, double* work) {
-  solve_in(p, perm, plan, lu, inv_pivot, b, work, 1);
+  solve_in(p, perm, plan, lu, inv_pivot, b, work);
 }
 #endif
 
@@ -469,5 +565,5 @@ void ftcas_lu_solve_planned_in(const ftcas_lu_pattern* p, const int* perm, const
     return;
   }
 #endif
-  solve_in(p, perm, plan, lu, inv_pivot, b, work, 0);
+  solve_in(p, perm, plan, lu, inv_pivot, b, work);
 }

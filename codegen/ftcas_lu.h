@@ -42,11 +42,11 @@ void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, doub
    consecutive positions, so that the inner loops are dense (no index lookups), four U rows subtracted
    from a row in one pass, and the pivots' reciprocals kept (inv_pivot: n doubles, written by the
    factorisation, read by the solve). Equal to ftcas_lu_factor / ftcas_lu_solve up to rounding
-   (multiplications by reciprocals, partial sums).
+   (multiplications by reciprocals, partial sums, the inverses of the solve's 4 x 4 diagonal blocks).
    The plan is one int array of ftcas_lu_plan_size(p, iwork) ints (iwork: n ints scratch), filled
    once by ftcas_lu_plan_build and then read only: instances may share it. The planned factorisation's
-   lu holds ftcas_lu_planned_size(p, plan) doubles: the factors, then the solve's copy of them in chunks
-   of consecutive columns. */
+   lu holds ftcas_lu_planned_size(p, plan) doubles: the factors, then the solve's copy of them in tiles
+   of four rows by four consecutive columns and the inverses of its blocks' triangles. */
 long ftcas_lu_plan_size(const ftcas_lu_pattern* p, int* iwork);
 void ftcas_lu_plan_build(const ftcas_lu_pattern* p, int* plan, int* iwork);
 long ftcas_lu_planned_size(const ftcas_lu_pattern* p, const int* plan);

@@ -463,14 +463,18 @@ def test_planned_factors_equal_plain_ones(lu_library):
 
 
 def test_vector_solves_give_the_scalar_loops_bits(lu_library):
-    """The planned solve's row sums run two lanes at a time where the compiler has vector types (GCC, Clang),
-    four in the AVX2 build an x86-64 processor with AVX2 runs: the same products and partial sums in the same
-    order as the scalar loop, so the same bits, on a tire's ring pattern and a scattered one."""
+    """The planned solve's blocks of four rows run as four-lane vectors where the compiler has vector types
+    (GCC, Clang: two SSE2 pairs on x86-64), in one AVX2 quadruple in the build an x86-64 processor with AVX2
+    runs, and as four doubles one after the other elsewhere: the same products and partial sums in the same
+    order, so the same bits, on tire ring patterns (880 and 427 unknowns: three rows before the first block)
+    and scattered ones (60, 62)."""
     scalar_library = _lu_library("-DFTCAS_NO_VECTOR")
     two_lane_library = _lu_library("-DFTCAS_NO_AVX2")
     rng = np.random.default_rng(11)
     A, mask = random_dominant(rng, 60, 0.08)
-    for n, indptr, indices in (ring_pattern(80, 11), (60, *csr_of(mask, rng, shuffle=True))):
+    A2, mask2 = random_dominant(rng, 62, 0.08)
+    for n, indptr, indices in (ring_pattern(80, 11), ring_pattern(61, 7), (60, *csr_of(mask, rng, shuffle=True)),
+                               (62, *csr_of(mask2, rng, shuffle=True))):
         A, pat, a = _dominant_on(rng, n, indptr, indices)
         vector, two_lane, scalar = (LU((lib, "planned"), pat) for lib in (lu_library, two_lane_library, scalar_library))
         assert vector.factor(a)[0] == two_lane.factor(a)[0] == scalar.factor(a)[0] == FTCAS_LU_OK
