@@ -188,6 +188,10 @@ static long group_op(const ftcas_lu_pattern* p, int q, int g, const int* iwork, 
   return o;
 }
 
+/* row i's L part (half 0: its entries left of the diagonal) or strict U part (1): positions [begin, end) */
+static int part_begin(const ftcas_lu_pattern* p, int i, int half) { return half ? p->diag[i] + 1 : p->rowptr[i]; }
+static int part_end(const ftcas_lu_pattern* p, int i, int half) { return half ? p->rowptr[i + 1] : p->diag[i]; }
+
 /* The tiles of one part of block b (half 0: L, left of it; 1: U, right of it) at col, pos (NULL: count only):
    greedily from the lowest column the part has, four consecutive columns a tile, moved left (L) or right (U) to
    stay off the block's own columns where the matrix's edge allows (its entries there are the triangle's: zeros
@@ -198,7 +202,7 @@ static int block_tiles(const ftcas_lu_pattern* p, int b, int half, int* col, int
   int lo = n, hi = -1;
   for (int l = 0; l < K; ++l) {
     const int i = r0 + l;
-    const int q0 = half ? p->diag[i] + 1 : p->rowptr[i], q1 = half ? p->rowptr[i + 1] : p->diag[i];
+    const int q0 = part_begin(p, i, half), q1 = part_end(p, i, half);
     for (int q = q0; q < q1; ++q) {
       const int c = p->colind[q];
       if (half ? c < r0 + K : c >= r0) continue;     /* the block's own: its triangle */
@@ -220,7 +224,7 @@ static int block_tiles(const ftcas_lu_pattern* p, int b, int half, int* col, int
       for (int l = 0; l < K; ++l) {
         const int i = r0 + l;
         for (int j = 0; j < K; ++j) pos[K * K * tiles + K * j + l] = p->nnz_lu;
-        const int q0 = half ? p->diag[i] + 1 : p->rowptr[i], q1 = half ? p->rowptr[i + 1] : p->diag[i];
+        const int q0 = part_begin(p, i, half), q1 = part_end(p, i, half);
         for (int q = q0; q < q1; ++q) {
           const int cq = p->colind[q];
           if (cq >= c0 && cq < c0 + K && iwork[cq] == -2) pos[K * K * tiles + K * (cq - c0) + l] = q;

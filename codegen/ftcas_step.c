@@ -419,37 +419,32 @@ static void lanes_gather(ftcas_instance* s, const ftcas_array* a, const int* e, 
   }
 }
 
+/* the four-lane function f4 on the n <= FTCAS_LANES elements e[0 .. n) of array a (a short batch is padded as in
+ * lanes_gather), lane l's results at out + l stride */
+static inline int lanes_eval(ftcas_instance* s, const ftcas_array* a, ftcas_fn f4, int* e, int n, const double* x,
+                      const double* v, const double* acc, const double* modes, const double* t, const double* c,
+                      double* out, int stride) {
+  for (int l = n; l < FTCAS_LANES; ++l) e[l] = e[n - 1];
+  lanes_gather(s, a, e, x, v, acc, modes, t, c);
+  for (int l = 0; l < FTCAS_LANES; ++l) {
+    s->lane_res[l] = out + (size_t)l * stride;
+    s->lane_res[FTCAS_LANES + l] = NULL;
+  }
+  return f4(s->lane_arg, s->lane_res, s->iw, s->w, 0);
+}
+
 /* the residuals of the n <= FTCAS_LANES elements e[0 .. n) of array a by its four-lane function, added to r in
  * their order (as one at a time: the same sums) */
 static int assemble_lanes(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int* e, int n,
                           const double* x, const double* v, const double* acc, const double* modes, const double* u,
                           const double* t, const double* c, double* r) {
-  for (int l = n; l < FTCAS_LANES; ++l) e[l] = e[n - 1];
-  lanes_gather(s, a, e, x, v, acc, modes, t, c);
-  for (int l = 0; l < FTCAS_LANES; ++l) {
-    s->lane_res[l] = s->lane_r + (size_t)l * s->lane_stride;
-    s->lane_res[FTCAS_LANES + l] = NULL;
-  }
-  if (k->residual4(s->lane_arg, s->lane_res, s->iw, s->w, 0))
+  if (lanes_eval(s, a, k->residual4, e, n, x, v, acc, modes, t, c, s->lane_r, s->lane_stride))
     return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on elements %s[%d..%d]", k->name, a->name, e[0], e[n - 1]);
   for (int l = 0; l < n; ++l) {
-    const int st = add_element(s, a, e[l], *t, s->lane_res[l], r, NULL);
+    const int st = add_element(s, a, e[l], *t, s->lane_r + (size_t)l * s->lane_stride, r, NULL);
     if (st) return a->role == 2 ? blame_member(s, a, e[l], x, v, acc, modes, u, *t, c) : st;
   }
   return FTCAS_OK;
-}
-
-/* the four-lane function f4 on the n <= FTCAS_LANES elements e[0 .. n) of array a (a short batch is padded as in
- * lanes_gather), one result per lane into lane_y (lane l's at lane_y + l lane_ystride) */
-static int lanes_eval(ftcas_instance* s, const ftcas_array* a, ftcas_fn f4, int* e, int n, const double* x,
-                      const double* v, const double* acc, const double* modes, const double* t, const double* c) {
-  for (int l = n; l < FTCAS_LANES; ++l) e[l] = e[n - 1];
-  lanes_gather(s, a, e, x, v, acc, modes, t, c);
-  for (int l = 0; l < FTCAS_LANES; ++l) {
-    s->lane_res[l] = s->lane_y + (size_t)l * s->lane_ystride;
-    s->lane_res[FTCAS_LANES + l] = NULL;
-  }
-  return f4(s->lane_arg, s->lane_res, s->iw, s->w, 0);
 }
 
 /* assemble's loop over an array whose elements always contribute (no activity): the kernel's arguments
@@ -519,10 +514,12 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
     gather_inputs(s, a, u);
     for (int j_visit = 0; j_visit < visits; ++j_visit) {
       const int e = near ? near[j_visit] : j_visit;
-      gather_cached(s, a, e, x, v, acc, &gc);
       double act = 1.0;
-      if (!active_by_mode(k, a, modes, e) && call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
-        return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+      if (!active_by_mode(k, a, modes, e)) {
+        gather_cached(s, a, e, x, v, acc, &gc);
+        if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
+          return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
+      }
       if (act_last) act_last[e] = act;
       if (!(act > 0.0)) {             /* contributes exactly nothing */
         if (near && act < drop) s->far[s->far_off[ia] + e] = 1;
@@ -537,8 +534,9 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
           if (st) return st;
           npending = 0;
         }
-        continue;
+        continue;                     /* gathered with its batch */
       }
+      gather_cached(s, a, e, x, v, acc, &gc);
       if (call(s, a, e, jac ? K_EVAL : K_RESIDUAL, modes, t, c, s->rloc, jac ? s->jloc : NULL))
         return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on element %s[%d]", k->name, a->name, e);
       const int st = add_element(s, a, e, t, s->rloc, r, jac);
@@ -1466,7 +1464,8 @@ static void take_modes(ftcas_instance* s, const ftcas_array* a, int e, const dou
 /* the updates of the n <= FTCAS_LANES elements e[0 .. n) of array a by its four-lane function: every lane reads
  * its own modes alone, so that all read them before any is written (as one at a time) */
 static int update_lanes(ftcas_instance* s, const ftcas_array* a, int* e, int n, const double* c) {
-  if (lanes_eval(s, a, s->m->kernels[a->kernel].update4, e, n, s->x, s->v, s->acc, s->modes, &s->t, c))
+  if (lanes_eval(s, a, s->m->kernels[a->kernel].update4, e, n, s->x, s->v, s->acc, s->modes, &s->t, c, s->lane_y,
+                 s->lane_ystride))
     return fail(s, FTCAS_ERR_KERNEL, "mode update failed on %s[%d..%d]", a->name, e[0], e[n - 1]);
   for (int l = 0; l < n; ++l) take_modes(s, a, e[l], s->lane_y + (size_t)l * s->lane_ystride);
   return FTCAS_OK;
@@ -1752,7 +1751,8 @@ static void store_outputs(const ftcas_model* m, int ia, int e, const double* out
  * evaluated only) */
 static int output_lanes(ftcas_instance* s, int ia, int* e, int n, double* yy) {
   const ftcas_array* a = &s->m->arrays[ia];
-  if (lanes_eval(s, a, s->m->kernels[a->kernel].output4, e, n, s->x, s->v, s->acc, s->modes, &s->t, NULL))
+  if (lanes_eval(s, a, s->m->kernels[a->kernel].output4, e, n, s->x, s->v, s->acc, s->modes, &s->t, NULL,
+                 s->lane_y, s->lane_ystride))
     return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d..%d]", a->name, e[0], e[n - 1]);
   for (int l = 0; yy && l < n; ++l) store_outputs(s->m, ia, e[l], s->lane_y + (size_t)l * s->lane_ystride, yy);
   return FTCAS_OK;

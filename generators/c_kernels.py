@@ -28,7 +28,7 @@ def kernel_source(model: FlatModel) -> str:
     for kernel in model.c_kernels:
         for fn in kernel.c_functions():     # p extended by the parameter-only values (Kernel.c_params)
             cg.add(fn)
-    body = _shared_reciprocals(_inline_min_max(cg.dump()))
+    body = _shared_reciprocals(_inline_math(cg.dump()))
     lane_names = [_lane_wrappers(kernel) for kernel in model.c_kernels]
     lanes, with_lanes = lane_block(body, [w for ws in lane_names for w in ws.values()])
     table = ['', '#include "ftcas_runtime.h"', '', lanes]
@@ -74,9 +74,7 @@ def kernel_source(model: FlatModel) -> str:
 
 def _lane_wrappers(kernel) -> dict[str, str]:
     """The generated names of the kernel's functions the driver evaluates four at a time."""
-    names = {"residual": kernel.residual.name(), "output": kernel.functions()[2].name(),
-             "update": kernel.functions()[3].name()}
-    return {f: names[f] for f in LANE_FUNCTIONS}
+    return {f: getattr(kernel, f).name() for f in LANE_FUNCTIONS}
 
 
 # C99's fmax / fmin (the other operand where one is NaN), inline: libm's are calls through the PLT that GCC
@@ -92,28 +90,30 @@ SIN_SERIES = [(-1.0) ** k / math.factorial(2 * k + 1) for k in range(6, 0, -1)]
 COS_SERIES = [(-1.0) ** k / math.factorial(2 * k) for k in range(7, 0, -1)]
 
 
-def _horner(coefficients, indent="  ") -> str:
-    """p = c0; p = p * u + c1; ...: the series' sum in u = x * x, highest power first"""
-    return f"{indent}double p = {coefficients[0]!r};\n" + "".join(f"{indent}p = p * u + {c!r};\n" for c in coefficients[1:])
+def horner(coefficients, indent="  ", first="double p = {!r};") -> str:
+    """p = c0; p = p * u + c1; ...: a series' sum in u = x * x, highest power first (first: how p starts, the
+    four-lane form's a splat: generators/c_lanes.py)"""
+    return indent + first.format(coefficients[0]) + "\n" + "".join(f"{indent}p = p * u + {c!r};\n"
+                                                                   for c in coefficients[1:])
 
 
-_MIN_MAX = f"""
+_INLINE_MATH = f"""
 static inline double ftcas_fmax(double x, double y) {{ return x > y || y != y ? x : y; }}
 static inline double ftcas_fmin(double x, double y) {{ return x < y || y != y ? x : y; }}
 static inline double ftcas_atan2(double y, double x) {{
   const double t = y / x, u = t * t;
   if (!(x > 0.0 && t != 0.0 && fabs(t) <= 0.25)) return atan2(y, x);
-{_horner(ATAN_SERIES)}  return t + t * (u * p);
+{horner(ATAN_SERIES)}  return t + t * (u * p);
 }}
 static inline double ftcas_sin(double x) {{
   const double u = x * x;
   if (!(x != 0.0 && fabs(x) <= 0.25)) return sin(x);
-{_horner(SIN_SERIES)}  return x + x * (u * p);
+{horner(SIN_SERIES)}  return x + x * (u * p);
 }}
 static inline double ftcas_cos(double x) {{
   const double u = x * x;
   if (!(fabs(x) <= 0.25)) return cos(x);
-{_horner(COS_SERIES)}  return 1.0 + u * p;
+{horner(COS_SERIES)}  return 1.0 + u * p;
 }}
 """
 
@@ -121,8 +121,8 @@ static inline double ftcas_cos(double x) {{
 _INLINE_CALL = re.compile(r"^(\s*a\d+=)(atan2|sin|cos)\(", re.M)
 
 
-def _inline_min_max(body: str) -> str:
-    """CasADi's casadi_fmax / casadi_fmin helpers calling the inline versions (each left as it is where its
+def _inline_math(body: str) -> str:
+    """The inline math above: CasADi's casadi_fmax / casadi_fmin helpers calling the inline versions (each left as it is where its
     text differs, and the whole body where it has no math.h to put them after), its atan2, sin and cos lines
     the inline ones."""
     head, sep, rest = body.partition("#include <math.h>\n")
@@ -131,7 +131,7 @@ def _inline_min_max(body: str) -> str:
     for name in ("fmax", "fmin"):
         rest = rest.replace(f"return {name}(x, y);", f"return ftcas_{name}(x, y);")
     rest = _INLINE_CALL.sub(r"\1ftcas_\2(", rest)
-    return head + sep + _MIN_MAX + rest
+    return head + sep + _INLINE_MATH + rest
 
 
 # one CasADi operation a line: "a07=(a02/a01);", every variable an a<number> local of its function

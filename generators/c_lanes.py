@@ -4,8 +4,8 @@ CasADi writes each function as one operation a line on scalar locals. The same l
 ``double __attribute__((vector_size(32)))`` locals evaluate four elements of an array in one pass:
 lane l reads its arguments from ``arg[4 i + l]`` and writes its results to ``res[4 o + l]``; the inputs,
 time and coefficients (arguments 6, 8, 9) are every lane's, read from lane 0's. Every
-operation is IEEE double arithmetic lane by lane, and the functions without a vector form in C (atan2,
-sqrt, fmax, ...) are called lane by lane, so each lane computes the bits the scalar function does: the
+operation is IEEE double arithmetic lane by lane, the inline series of atan2, sin and cos run four lanes at
+once, and the other functions without a vector form in C (sqrt, fmax, pow, ...) are called lane by lane, so each lane computes the bits the scalar function does: the
 step driver may take either (``ftcas_kernel.residual4``, ``update4``, ``output4``, 0 where a function has a
 line this rewrite does not know). Compilers without GCC's vector extensions leave the table's entries 0.
 """
@@ -16,8 +16,8 @@ import re
 LANES = 4
 # the functions the step driver evaluates lane-wise: its hot loops (Newton iterations, mode updates, outputs).
 # The Jacobian's functions run once a factorisation and stay scalar; so do the activity checks, which come one
-# or two at a time between elements that need none and spend their time in libm (a tread block's sin and cos):
-# four at a time they took as long (sixteenth session)
+# or two at a time between elements that need none: four at a time they took as long with libm's sin and cos
+# in them, and with the inline series 2 % less on the rt set, no less on the standard one (sixteenth session)
 FUNCTIONS = ("residual", "update", "output")
 
 _VAR = r"[ar]\d+"
@@ -89,11 +89,10 @@ class NotVectorisable(ValueError):
 def _series_functions() -> str:
     """ftcas_atan2, ftcas_sin and ftcas_cos (generators/c_kernels.py) on four lanes: their series where every
     lane lies in its range, the scalar function lane by lane elsewhere (the same operations: the same bits)."""
-    from ftcas.generators.c_kernels import ATAN_SERIES, COS_SERIES, SIN_SERIES
+    from ftcas.generators.c_kernels import ATAN_SERIES, COS_SERIES, SIN_SERIES, horner as scalar_horner
 
     def horner(coefficients):
-        return f"    ftcas_vd p = ftcas_splat({coefficients[0]!r});\n" + "".join(
-            f"    p = p * u + {c!r};\n" for c in coefficients[1:])
+        return scalar_horner(coefficients, "    ", "ftcas_vd p = ftcas_splat({!r});")
 
     magnitude = "(ftcas_vd)((ftcas_vm){v} & ~(ftcas_vm)ftcas_splat(-0.0))"
     lanes = "in[0] && in[1] && in[2] && in[3]"
@@ -158,9 +157,9 @@ def _lane_line(line: str) -> str:
         if m[2] in ("ftcas_sin", "ftcas_cos"):
             return f"  {m[1]}=ftcas_v{m[2][6:]}({m[3]});"
         return f"  FTCAS_LANES1({m[1]}, {m[2]}, {m[3]});"
-    if (m := _CALL2.match(line)) and m[2] == "ftcas_atan2":
-        return f"  {m[1]}=ftcas_vatan2({_operand(m[3])},{_operand(m[4])});"
     if m := _CALL2.match(line):
+        if m[2] == "ftcas_atan2":
+            return f"  {m[1]}=ftcas_vatan2({_operand(m[3])},{_operand(m[4])});"
         return f"  FTCAS_LANES2({m[1]}, {m[2]}, {_operand(m[3])}, {_operand(m[4])});"
     if m := _STORE.match(line):
         o = LANES * int(m[1])

@@ -513,15 +513,15 @@ def test_force_at_a_point_declaration_errors(what, message):
         _BadPointForce(what=what).build()
 
 
-def test_inline_min_max_follow_c99():
+def test_inline_math_follow_c99():
     """The kernels' fmax / fmin are inline (generators/c_kernels.py): C99's values, the other operand where one
     is NaN (numpy's fmax / fmin), on ordinary numbers, infinities and NaNs."""
     import ctypes
 
-    from ftcas.generators.c_kernels import _MIN_MAX
+    from ftcas.generators.c_kernels import _INLINE_MATH
     from ftcas.runtime.build import build_shared
 
-    src = "#include <math.h>\n" + _MIN_MAX + (
+    src = "#include <math.h>\n" + _INLINE_MATH + (
         "double call_max(double x, double y) { return ftcas_fmax(x, y); }\n"
         "double call_min(double x, double y) { return ftcas_fmin(x, y); }\n")
     lib = ctypes.CDLL(str(build_shared({"minmax.c": src}, "ftcas_minmax_test").library))
@@ -545,7 +545,7 @@ class MaxStop(Component):
         e.apply(x, ca.fmin(k * ca.fmax(-x.q - gap, 0.0), k * gap))
 
 
-def test_kernel_source_calls_the_inline_min_max():
+def test_kernel_source_calls_the_inline_math():
     """The generated kernels' casadi_fmax / casadi_fmin call the inline versions, not libm's."""
     from ftcas.modeling.system import System
 
@@ -596,10 +596,10 @@ def test_inline_atan2_is_libms_within_an_ulp_near_the_x_axis():
     very bits elsewhere: zeros of either sign, infinities, NaNs, the negative x axis, steep angles."""
     import ctypes
 
-    from ftcas.generators.c_kernels import _MIN_MAX
+    from ftcas.generators.c_kernels import _INLINE_MATH
     from ftcas.runtime.build import build_shared
 
-    src = "#include <math.h>\n#include <stddef.h>\n" + _MIN_MAX + (
+    src = "#include <math.h>\n#include <stddef.h>\n" + _INLINE_MATH + (
         "void both(const double* y, const double* x, double* ours, double* libm, size_t n) {\n"
         "  for (size_t i = 0; i < n; ++i) { ours[i] = ftcas_atan2(y[i], x[i]); libm[i] = atan2(y[i], x[i]); }\n"
         "}\n")
@@ -636,10 +636,10 @@ def test_inline_sin_and_cos_are_libms_within_an_ulp_for_small_angles():
     bits elsewhere: zeros of either sign, infinities, NaN, large angles."""
     import ctypes
 
-    from ftcas.generators.c_kernels import _MIN_MAX
+    from ftcas.generators.c_kernels import _INLINE_MATH
     from ftcas.runtime.build import build_shared
 
-    src = "#include <math.h>\n#include <stddef.h>\n" + _MIN_MAX + (
+    src = "#include <math.h>\n#include <stddef.h>\n" + _INLINE_MATH + (
         "void both(const double* x, double* ours, double* libm, size_t n) {\n"
         "  for (size_t i = 0; i < n; ++i) {\n"
         "    ours[2 * i] = ftcas_sin(x[i]); libm[2 * i] = sin(x[i]);\n"

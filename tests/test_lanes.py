@@ -9,7 +9,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ftcas.generators.c_kernels import _inline_min_max, library_sources
+from ftcas.generators.c_kernels import _inline_math, library_sources
 from ftcas.generators.c_lanes import lane_block, lane_function
 from ftcas.rigs.benchmark import HUB_WRENCH, Rolling, prepare
 from ftcas.runtime.build import build_shared
@@ -40,7 +40,7 @@ def test_every_operation_gives_the_scalar_bits_lane_by_lane():
     cg = ca.CodeGenerator("every.c", {"casadi_int": "int", "with_header": False, "with_mem": False,
                                        "verbose": False, "indent": 2})
     cg.add(fn)
-    body = _inline_min_max(cg.dump())                 # as kernel_source writes them
+    body = _inline_math(cg.dump())                 # as kernel_source writes them
     lane = lane_function(body, "every")
     assert lane is not None                            # every line known
     # the rewrite met each kind of line CasADi wrote (the function covers them)
@@ -88,7 +88,7 @@ def test_the_series_functions_on_four_lanes_are_the_scalar_ones():
     cg = ca.CodeGenerator("angle.c", {"casadi_int": "int", "with_header": False, "with_mem": False,
                                        "verbose": False, "indent": 2})
     cg.add(fn)
-    body = _inline_min_max(cg.dump())
+    body = _inline_math(cg.dump())
     assert all(f"=ftcas_{f}(" in body for f in ("atan2", "sin", "cos"))
     lane = lane_function(body, "angle")
     assert all(f"ftcas_v{f}(" in lane for f in ("atan2", "sin", "cos"))
