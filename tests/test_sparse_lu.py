@@ -13,7 +13,7 @@ from ftcas.runtime.sparse_lu import ORDERINGS, LUPattern, analyse, ring_pattern
 CODEGEN = Path(__file__).resolve().parents[1] / "codegen"
 FTCAS_LU_OK = 0
 FTCAS_LU_SINGULAR = 1
-ORDERS = ("natural", "rcm", "amd", "auto")
+ORDERS = ("natural", "rcm", "leaves-rcm", "amd", "auto")
 RTOL = 1e-12
 
 _IP = ctypes.POINTER(ctypes.c_int)
@@ -229,6 +229,60 @@ def test_ring_auto_picks_cheapest_ordering():
     n2, ip2, ix2 = grid_pattern(30)
     assert analyse(n2, ip2, ix2, "amd").flops() < 0.5 * analyse(n2, ip2, ix2, "natural").flops()
     assert analyse(n2, ip2, ix2, "mindegree").ordering == "amd"
+
+
+def ring_with_leaves(nblocks, b, leaves):
+    """The block-cyclic ring (reach 1) with `leaves` extra unknowns per block, each coupled to two of its block's
+    unknowns only (a tire node's side-wall sliders and dampers to its u and w), numbered after its block."""
+    n = nblocks * (b + leaves)
+    mask = np.eye(n, dtype=bool)
+    node = lambda i: np.arange(i * (b + leaves), i * (b + leaves) + b)  # noqa: E731
+    for i in range(nblocks):
+        for j in (i - 1, i, i + 1):
+            mask[np.ix_(node(i), node(j % nblocks))] = True
+        for k in range(leaves):
+            leaf = i * (b + leaves) + b + k
+            mask[leaf, node(i)[:2]] = mask[node(i)[:2], leaf] = True
+    return n, *csr_of(mask)
+
+
+def solve_tiles(lib, pat):
+    """Tiles of the planned solve's copy of the factors (ftcas_lu.c: four rows by four columns each)."""
+    lu = LU((lib, "planned"), pat)
+    nb = pat.n // 4
+    return int(lu.plan[pat.n + 1 + 2 * nb])
+
+
+def test_leaves_first_are_eliminated_without_fill(lu_library):
+    from ftcas.runtime.sparse_lu import _simplicial_set, _symmetrised
+    n, indptr, indices = ring_with_leaves(30, 7, 4)
+    rows = np.repeat(np.arange(n), np.diff(indptr))
+    S = _symmetrised(n, rows, np.asarray(indices))
+    leaves = _simplicial_set(S)
+    dense = S.toarray().astype(bool)
+    # each chosen leaf's neighbours are coupled with each other, and no two leaves are neighbours
+    for v in leaves:
+        nb = np.flatnonzero(dense[v])
+        assert np.all(dense[np.ix_(nb, nb)] | np.eye(nb.size, dtype=bool))
+    assert not dense[np.ix_(leaves, leaves)].any()
+    assert leaves.size == 30 * 4          # exactly the sliders: a ring unknown's neighbours are not a clique
+    pats = {o: analyse(n, indptr, indices, o) for o in ("rcm", "leaves-rcm")}
+    leaf_rows = np.arange(leaves.size)    # ordered first
+    lr = pats["leaves-rcm"]
+    check_invariants(lr, indptr, indices)
+    # no fill: the filled pattern of the leaves' rows and columns is the matrix's own
+    pinv = np.argsort(lr.perm)
+    original = np.zeros((n, n), dtype=bool)
+    original[pinv[rows], pinv[np.asarray(indices)]] = True
+    filled = filled_mask(lr)
+    assert np.array_equal(filled[leaf_rows], original[leaf_rows])
+    assert np.array_equal(filled[:, leaf_rows], original[:, leaf_rows])
+    assert lr.flops() <= pats["rcm"].flops() and lr.nnz_lu <= pats["rcm"].nnz_lu
+    # RCM numbers the leaves among the ring's rows, with gaps in their neighbours' rows: more tiles
+    tiles = {o: solve_tiles(lu_library, p) for o, p in pats.items()}
+    assert tiles["leaves-rcm"] < 0.9 * tiles["rcm"], tiles
+    auto = analyse(n, indptr, indices, "auto")
+    assert auto.ordering == "leaves-rcm" and np.array_equal(auto.perm, lr.perm)
 
 
 def grid_pattern(m):

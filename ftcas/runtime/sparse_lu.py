@@ -25,6 +25,15 @@ pattern: N dense blocks of b DOFs, block i coupled densely to blocks i+-1 and i+
         amd       nnz_lu =  80 500   flops =   906 900   (same fill as natural)
         auto  ->  natural
 
+A tire's belt ring carries leaves besides: the side walls' friction sliders and Maxwell dampers of each
+node, coupled only to belt unknowns that are coupled with each other. RCM puts them among the belt's rows,
+where no two of them fill in with each other, and the rows around them have gaps: the solve's tiles of four
+columns (ftcas_lu.c) hold 1.5 times the factors' entries. "leaves-rcm" eliminates them first (no fill) and
+orders the rest by RCM: the default tire at 60 segments x 3 shapes, 660 unknowns: nnz_lu 23 462 -> 23 082,
+flops 304 050 -> 292 828, tiles 1.50 -> 1.15 times the factors' entries, the planned solve 6.2 -> 4.9 us; at
+240 segments 1.53 -> 1.16 and 27.0 -> 20.2 us; 80 x 7 (the benchmark's standard set) 1.32 -> 1.08 and
+15.3 -> 12.8 us (seventeenth session).
+
 Natural order suits a ring: a band of half-width 3b-1 plus a border of 2b columns/rows for
 the wrap-around couplings, i.e. fill O(n b) and flops O(n b^2).  Minimum degree, after its
 first pivot, walks round the ring block by block and ends up with exactly the same fill.
@@ -52,7 +61,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-ORDERINGS = ("natural", "rcm", "amd", "mindegree", "auto")
+ORDERINGS = ("natural", "rcm", "leaves-rcm", "amd", "mindegree", "auto")
 _INT32_MAX = np.iinfo(np.int32).max
 
 
@@ -161,6 +170,46 @@ def _symmetrised(n, rows, cols) -> sp.csr_matrix:
 
 def _rcm(S: sp.csr_matrix) -> np.ndarray:
     return np.asarray(reverse_cuthill_mckee(S, symmetric_mode=True), dtype=np.int64)
+
+
+def _simplicial_set(S: sp.csr_matrix) -> np.ndarray:
+    """Unknowns whose neighbours are all coupled with each other (simplicial vertices), none two of them
+    neighbours: each can be eliminated first without any fill. Degree-ascending greedy choice."""
+    n = S.shape[0]
+    indptr, indices = S.indptr, S.indices
+    deg = np.diff(indptr)
+    # a simplicial v has every neighbour a with N(a) >= N(v) - {a} + {v}: deg(a) >= deg(v)
+    nbr_min = np.full(n, np.iinfo(np.int64).max)
+    rows = np.repeat(np.arange(n), deg)
+    np.minimum.at(nbr_min, rows, deg[indices])
+    neighbours = [None] * n
+    chosen, blocked = [], np.zeros(n, dtype=bool)
+    for v in np.flatnonzero(deg <= nbr_min)[np.argsort(deg[deg <= nbr_min], kind="stable")]:
+        if blocked[v]:
+            continue
+        nv = indices[indptr[v]:indptr[v + 1]]
+        for a in nv:
+            if neighbours[a] is None:
+                neighbours[a] = set(indices[indptr[a]:indptr[a + 1]].tolist())
+        if all(neighbours[a].issuperset(b for b in nv.tolist() if b != a) for a in nv):
+            chosen.append(v)
+            blocked[v] = True
+            blocked[nv] = True
+    return np.asarray(chosen, dtype=np.int64)
+
+
+def _leaves_rcm(S: sp.csr_matrix, leaves: np.ndarray) -> np.ndarray:
+    """The leaves (a simplicial set) first, then RCM of the rest; each leaf placed by its first neighbour in the
+    rest's order, so that a row's L entries on leaf columns lie together (the solve's tiles stay full)."""
+    n = S.shape[0]
+    is_leaf = np.zeros(n, dtype=bool)
+    is_leaf[leaves] = True
+    rest = np.flatnonzero(~is_leaf)
+    rest_order = rest[_rcm(S[rest][:, rest])] if rest.size else rest
+    pos = np.full(n, -1, dtype=np.int64)
+    pos[rest_order] = np.arange(rest_order.size)
+    first = np.array([pos[S.indices[S.indptr[v]:S.indptr[v + 1]]].min(initial=n) for v in leaves], dtype=np.int64)
+    return np.concatenate([leaves[np.lexsort((leaves, first))], rest_order])
 
 
 def _amd(S: sp.csr_matrix) -> np.ndarray:
@@ -392,9 +441,11 @@ def analyse(n: int, indptr, indices, ordering: str = "auto") -> LUPattern:
     diagonal may be missing: add it, since the step matrix always has one, and then a2lu
     must still have exactly nnz_a entries mapping the GIVEN entries).
 
-    ordering: "natural", "rcm" (reverse Cuthill-McKee), "amd"/"mindegree" (approximate
-    minimum degree) or "auto" (all three; keeps the one with the fewest factorisation
-    flops, then the smallest fill, then the simplest).  Orderings see the symmetrised
+    ordering: "natural", "rcm" (reverse Cuthill-McKee), "leaves-rcm" (the leaves first:
+    unknowns whose neighbours are all coupled with each other, such as a tire's side-wall
+    sliders and dampers, each eliminated without fill; then RCM of the rest),
+    "amd"/"mindegree" (approximate minimum degree) or "auto" (all of them; keeps the one
+    with the fewest factorisation flops, then the smallest fill, then the simplest).  Orderings see the symmetrised
     pattern; the fill is exact for the unsymmetric pattern under the chosen ordering.
     Duplicate entries are allowed and map to the same position (the C side sums them).
     """
@@ -409,15 +460,22 @@ def analyse(n: int, indptr, indices, ordering: str = "auto") -> LUPattern:
     S = _symmetrised(n, rows, cols)
     if ordering == "rcm":
         return _pattern(n, rows, cols, _rcm(S), "rcm")
+    if ordering == "leaves-rcm":
+        return _pattern(n, rows, cols, _leaves_rcm(S, _simplicial_set(S)), "leaves-rcm")
     if ordering in ("amd", "mindegree"):
         return _pattern(n, rows, cols, _amd(S), "amd")
 
     # auto: the likely winner first so the others can be abandoned as soon as they cost more
-    preference = {"natural": 0, "rcm": 1, "amd": 2}
+    # (leaves-rcm before rcm: on a tie its rows lie closer together, the solve's tiles fuller)
+    preference = {"natural": 0, "leaves-rcm": 1, "rcm": 2, "amd": 3}
     best = None
     tried = []
-    for name, make in (("amd", lambda: _amd(S)), ("rcm", lambda: _rcm(S)),
-                       ("natural", lambda: np.arange(n, dtype=np.int64))):
+    leaves = _simplicial_set(S)
+    candidates = [("amd", lambda: _amd(S)), ("rcm", lambda: _rcm(S)),
+                  ("natural", lambda: np.arange(n, dtype=np.int64))]
+    if leaves.size:             # without any, leaves-rcm is rcm
+        candidates.insert(0, ("leaves-rcm", lambda: _leaves_rcm(S, leaves)))
+    for name, make in candidates:
         limit = None if best is None else best[0]
         try:
             pat = _pattern(n, rows, cols, make(), name, flop_limit=limit)
