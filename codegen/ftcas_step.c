@@ -76,12 +76,13 @@ struct ftcas_instance {
   int* fix_start;
   double* fix_val;
   /* the cyclic symmetry (ftcas_model.sym_period): kept factors are of the model at phase sym_phase_f; the
-   * step at phase sym_phase_now solves with them in the numbering sym_pi = sym_perm^sym_p (sym_inv: the
-   * inverse of sym_perm), by the LU's solve with its permutation composed with it (sym_lu_perm; lu_perm_inv:
-   * the inverse of the LU's own) */
-  int sym_on, sym_p;
+   * step at phase sym_phase_now solves with them in the numbering sym_pi = sym_perm^sym_p (sym_cyc: sym_perm's
+   * cycles one after the other, the c-th from sym_cyc_ptr[c]), by the LU's solve with its permutation composed
+   * with it (sym_lu_perm; lu_perm_inv: the inverse of the LU's own) */
+  int sym_on, sym_p, sym_ncyc;
   int* sym_pi;
-  int* sym_inv;
+  int* sym_cyc;
+  int* sym_cyc_ptr;
   int* sym_lu_perm;
   int* lu_perm_inv;
   double sym_phase_f, sym_phase_now;
@@ -132,7 +133,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
   free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
-  free(s->sym_pi); free(s->sym_inv); free(s->sym_lu_perm); free(s->lu_perm_inv);
+  free(s->sym_pi); free(s->sym_cyc); free(s->sym_cyc_ptr); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
   free(s->fix_off); free(s->fix_modes_at); free(s->fix_row); free(s->fix_start); free(s->fix_val);
   free(s);
@@ -790,14 +791,14 @@ static void sym_follow(ftcas_instance* s) {
   int p = -(int)lround(k);
   p = ((p % n) + n) % n;
   if (p == s->sym_p) return;
-  int up = ((p - s->sym_p) % n + n) % n;
+  /* pi = sym_perm^p along each cycle of sym_perm: one pass for any shift (a pass of sym_perm for each segment
+   * of it took a tenth of the step at 240 segments, where the patch crosses a segment every other step and the
+   * two sets of factors lie many segments apart; seventeenth session) */
   int* restrict pi = s->sym_pi;
-  if (up <= n - up) {
-    for (; up > 0; --up)
-      for (int i = 0; i < nx; ++i) pi[i] = m->sym_perm[pi[i]];
-  } else {
-    for (int down = n - up; down > 0; --down)
-      for (int i = 0; i < nx; ++i) pi[i] = s->sym_inv[pi[i]];
+  for (int c = 0; c < s->sym_ncyc; ++c) {
+    const int* cyc = s->sym_cyc + s->sym_cyc_ptr[c];
+    const int len = s->sym_cyc_ptr[c + 1] - s->sym_cyc_ptr[c];
+    for (int j = 0, to = p % len; j < len; ++j, to = to + 1 == len ? 0 : to + 1) pi[cyc[j]] = cyc[to];
   }
   /* the solve's permutation pi^-1 o perm: sym_lu_perm[k] = j where pi(j) = perm[k] */
   for (int j = 0; j < nx; ++j) s->sym_lu_perm[s->lu_perm_inv[pi[j]]] = j;
@@ -910,23 +911,35 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
   if (m->sym_period > 1 && m->newton_cyclic_reuse_steps > 0 && m->sym_perm && m->sym_phase) {
     s->sym_on = 1;
     s->sym_pi = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
-    s->sym_inv = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
+    s->sym_cyc = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
+    s->sym_cyc_ptr = (int*)malloc(sizeof(int) * (size_t)(nx + 1));
     s->sym_lu_perm = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
     s->lu_perm_inv = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
-    if (!s->sym_pi || !s->sym_inv || !s->sym_lu_perm || !s->lu_perm_inv) ok = 0;
+    if (!s->sym_pi || !s->sym_cyc || !s->sym_cyc_ptr || !s->sym_lu_perm || !s->lu_perm_inv) ok = 0;
     for (int k = 0; ok && k < nx; ++k) s->lu_perm_inv[m->lu.perm[k]] = k;
     s->alt_inv_pivot = dalloc(nx, &ok);
     if (s->lu_plan) s->alt_lu = dalloc((size_t)ftcas_lu_planned_size(&m->lu, s->lu_plan), &ok);
-    for (int i = 0; ok && i < nx; ++i) s->sym_inv[i] = -1;
+    /* a permutation: each unknown some entry's image once (sym_cyc marks the images, before the cycles) */
+    for (int i = 0; ok && i < nx; ++i) s->sym_cyc[i] = -1;
     for (int i = 0; ok && i < nx; ++i) {
       const int j = m->sym_perm[i];
-      if (j < 0 || j >= nx || s->sym_inv[j] >= 0) {
+      if (j < 0 || j >= nx || s->sym_cyc[j] >= 0) {
         if (err) snprintf(err, errlen, "model data: the cyclic symmetry's sym_perm is no permutation of the %d unknowns (entry %d)", nx, i);
         ftcas_free(s);
         return NULL;
       }
-      s->sym_inv[j] = i;
-      s->sym_pi[i] = i;
+      s->sym_cyc[j] = i;
+    }
+    /* its cycles, each unknown's from the first one not yet laid out (sym_pi, the identity, marks them) */
+    for (int i = 0; ok && i < nx; ++i) s->sym_pi[i] = -1;
+    for (int i = 0, at = 0; ok && i < nx; ++i) {
+      if (s->sym_pi[i] >= 0) continue;
+      s->sym_cyc_ptr[s->sym_ncyc++] = at;
+      for (int j = i; s->sym_pi[j] < 0; j = m->sym_perm[j]) {
+        s->sym_pi[j] = j;
+        s->sym_cyc[at++] = j;
+      }
+      s->sym_cyc_ptr[s->sym_ncyc] = at;
     }
   }
   int mx = 1, mj = 1, mu = 1, my = 1, mm = 1, mmode = 1;
