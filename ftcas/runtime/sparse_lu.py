@@ -187,11 +187,11 @@ def _simplicial_set(S: sp.csr_matrix) -> np.ndarray:
     for v in np.flatnonzero(deg <= nbr_min)[np.argsort(deg[deg <= nbr_min], kind="stable")]:
         if blocked[v]:
             continue
-        nv = indices[indptr[v]:indptr[v + 1]]
+        nv = indices[indptr[v]:indptr[v + 1]].tolist()
         for a in nv:
             if neighbours[a] is None:
                 neighbours[a] = set(indices[indptr[a]:indptr[a + 1]].tolist())
-        if all(neighbours[a].issuperset(b for b in nv.tolist() if b != a) for a in nv):
+        if all(neighbours[a].issuperset(b for b in nv if b != a) for a in nv):
             chosen.append(v)
             blocked[v] = True
             blocked[nv] = True
