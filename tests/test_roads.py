@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ftcas.errors import ModelError
-from ftcas.road import (Cleat, CrgRoad, GridRoad, HydropulserFunction, Plank, Pothole, Ramp, SineSweep, StochasticRoad,
+from ftcas.road import (Cleat, CrgRoad, GridRoad, HydropulserFunction, Plank, Pothole, Ramp, Sine, SineSweep, StochasticRoad,
                         road_from_spec)
 
 
@@ -88,6 +88,31 @@ def test_cleat_top_near_bounds_its_heights_where_they_are(cleat):
         assert float(top(cx, cy, rx, ry)) == expected
         corner = float(np.asarray(height(cx - math.copysign(rx, math.cos(a)), cy - math.copysign(ry, math.sin(a)))).ravel()[0])
         assert corner <= expected and (expected == 0.0 or corner > 0.0)
+
+
+@pytest.mark.parametrize("road", [Cleat(x0=0.4, height_m=0.01, width=0.02),
+                                  Cleat(x0=-0.2, height_m=0.03, width=0.05, ramp=0.02, direction_deg=30.0),
+                                  Pothole(x0=0.3, depth=0.04, length=0.3), Sine(amplitude=0.01, wavelength=0.05)])
+def test_local_plane_gap_has_the_penetrations_sign(road):
+    """LocalPlane.gap, the contact elements' activity (tread blocks, misuse contacts: active_when), is the
+    penetration without the road normal's scale: penetration = gap n_z (to the rounding) with 0 < n_z <= 1, and
+    the two are > 0, = 0 and < 0 at the very same points: a point whose gap is <= 0 applies no force, which
+    active_when's contract needs. 3000 points from 1e-9 to 1 cm above and below the road and exactly on it,
+    points on the ramps and slopes (steeper than 1) among them."""
+    P = ca.SX.sym("p", 3)
+    plane = road.local_plane(P, 0.0, _Builder())
+    f = ca.Function("plane", [P], [plane.gap, plane.penetration, plane.n_z, plane.height]).map(3000)
+    rng = np.random.default_rng(11)
+    x, y = rng.uniform(-0.6, 0.8, 3000), rng.uniform(-0.3, 0.3, 3000)
+    H = np.asarray(ca.Function("h", [P], [plane.height]).map(3000)(np.vstack([x, y, np.zeros(3000)]))).ravel()
+    z = H + rng.choice([-1.0, 0.0, 1.0], 3000) * 10.0 ** rng.uniform(-9, -2, 3000)
+    gap, pen, n_z, height = (np.asarray(v).ravel() for v in f(np.vstack([x, y, z])))
+    assert np.all((n_z > 0) & (n_z <= 1))
+    np.testing.assert_allclose(pen, gap * n_z, rtol=4e-16, atol=0)
+    assert np.array_equal(np.sign(gap), np.sign(pen))
+    assert np.array_equal(gap, height - z)
+    assert (gap == 0).sum() > 500 and (gap > 0).sum() > 500 and (gap < 0).sum() > 500
+    assert n_z.min() < 0.75                            # slopes steeper than 1 met
 
 
 def test_plank_edges():

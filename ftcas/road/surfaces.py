@@ -27,7 +27,9 @@ class Surface:
 @dataclass
 class LocalPlane:
     """The road under one point: height, slopes, surface velocity and friction scaling there, the unit
-    normal (n_z its vertical component) and the point's penetration along the normal."""
+    normal (n_z its vertical component), the point's penetration along the normal, and its vertical gap
+    (height less the point's z: the penetration's sign and zeros, without the normal's slopes, square root
+    and division: what a contact element's activity needs)."""
     height: ca.SX
     slope_x: ca.SX
     slope_y: ca.SX
@@ -36,6 +38,7 @@ class LocalPlane:
     normal: ca.SX
     n_z: ca.SX
     penetration: ca.SX
+    gap: ca.SX
 
 
 def _smoothstep(s):
@@ -80,8 +83,8 @@ class Road:
         H, Hx, Hy, velocity, friction = ca.substitute(
             [surf.height, surf.slope_x, surf.slope_y, surf.velocity, surf.friction], [X, Y], [point[0], point[1]])
         n_z = 1.0 / ca.sqrt(1 + Hx ** 2 + Hy ** 2)
-        return LocalPlane(H, Hx, Hy, velocity, friction, ca.vertcat(-Hx, -Hy, 1.0) * n_z, n_z,
-                          (H - point[2]) * n_z)
+        gap = H - point[2]
+        return LocalPlane(H, Hx, Hy, velocity, friction, ca.vertcat(-Hx, -Hy, 1.0) * n_z, n_z, gap * n_z, gap)
 
     def height(self, x, y, t=0.0) -> float:
         """Numeric height (for rigs and plots)."""

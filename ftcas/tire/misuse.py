@@ -40,14 +40,15 @@ RIM_POINTS = 72          # per flange: 5 degrees, about 19 mm on a 16 inch rim
 
 
 def road_point_contact(e, road, point, velocity, stiffness, progressivity, friction):
-    """Force of the road on a point (global position and velocity): (force, normal force, penetration)."""
+    """Force of the road on a point (global position and velocity): (force, normal force, vertical gap: the
+    penetration's sign, the element's activity)."""
     plane = road.local_plane(point, e.time, e)
     pen, normal = plane.penetration, plane.normal
     f_n = ca.if_else(pen > 0, stiffness * pen + progressivity * pen ** 3, 0.0)
     v_rel = velocity - plane.velocity
     v_t = v_rel - ca.dot(v_rel, normal) * normal
     f_t = -friction * plane.friction * f_n * v_t / ca.sqrt(ca.sumsqr(v_t) + CREEP_SPEED ** 2)
-    return f_n * normal + f_t, f_n, pen
+    return f_n * normal + f_t, f_n, plane.gap
 
 
 def bound_by_road_top(e, road, rim, lowest, extent) -> None:
@@ -85,8 +86,8 @@ class RimRoadContact(Component):
         point = rim.position + rim.to_global(r)
         velocity = rim.velocity + rim.to_global(ca.cross(rim.omega, r))
         road = self.options["road"]
-        force, f_n, pen = road_point_contact(e, road, point, velocity, k, k3, mu)
-        e.active_when(pen, margin=0.03, vanishing="all")
+        force, f_n, gap = road_point_contact(e, road, point, velocity, k, k3, mu)
+        e.active_when(gap, margin=0.03, vanishing="all")
         # all points of a flange at once (the same radius and y, any angle): their lowest is the rim centre less
         # radius |((R e_x)_z, (R e_z)_z)| (e_r = cos e_x - sin e_z) and |y| |(R e_y)_z|
         bound_by_road_top(e, road, rim, lambda: rim.position[2] - radius * ca.norm_2(
@@ -134,8 +135,8 @@ class SidewallContact(BeltComponent):
         point = rim.position + rim.to_global(r)
         velocity = rim.velocity + rim.to_global(r_dot + ca.cross(rim.omega, r))
         road = self.options["road"]
-        force, f_n, pen = road_point_contact(e, road, point, velocity, k, k3, mu)
-        e.active_when(pen, margin=0.03, vanishing="all")
+        force, f_n, gap = road_point_contact(e, road, point, velocity, k, k3, mu)
+        e.active_when(gap, margin=0.03, vanishing="all")
         # the points of one node's wall at once (any s: add_misuse_contact lays them out node by node): each lies
         # on the chord from flange to belt edge, bulged by at most the bulge across, so none is lower than the
         # chord's lower end less bulge |(R e_y)_z|, and none further from the rim centre than the chord's further
