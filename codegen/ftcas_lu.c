@@ -340,6 +340,37 @@ static double row_abs_max(const double* v, int n) {
   return m2 > m0 ? m2 : m0;
 }
 
+/* The solve's copy of block b's factors, once its four rows are factored (they are in cache then: a pass over
+ * all blocks after the last row took a sixth of the factorisation at 240 segments; seventeenth session): its
+ * tiles (16 values each, tile_src's positions; lu[nnz_lu] is the zero of an empty entry), then the inverses of
+ * its L and U triangles: column k of L^-1 (unit lower) by L y = e_k from the top, of U^-1 by U y = e_k from
+ * the bottom with the pivots' reciprocals, column by column, rows as lanes */
+static void block_copy(const ftcas_lu_pattern* p, const int* plan, double* lu, const double* inv_pivot,
+                       int b) {
+  const int n = p->n, K = FTCAS_LU_BLOCK, nb = n / K, r0 = n % K + K * b;
+  const int* blk_ptr = plan + blk_ptr_at(n);
+  const long ntiles = blk_ptr[2 * nb];
+  const int* tile_src = plan + ops_at(n) + plan[n] + ntiles;
+  double* sol = lu + p->nnz_lu + 1;
+  for (long k = (long)K * K * blk_ptr[2 * b]; k < (long)K * K * blk_ptr[2 * b + 2]; ++k) sol[k] = lu[tile_src[k]];
+  double* inv = sol + (long)K * K * ntiles + 2L * K * K * b;
+  const int* tri = tile_src + (long)K * K * ntiles + 2L * K * K * b;
+  for (int k = 0; k < K; ++k) {
+    double* y = inv + K * k;
+    for (int l = 0; l < K; ++l) {
+      double v = l == k ? 1.0 : 0.0;
+      for (int j = 0; j < l; ++j) v -= lu[tri[K * l + j]] * y[j];
+      y[l] = v;
+    }
+    double* z = inv + K * K + K * k;
+    for (int l = K - 1; l >= 0; --l) {
+      double v = l == k ? 1.0 : 0.0;
+      for (int j = l + 1; j < K; ++j) v -= lu[tri[K * K + K * l + j]] * z[j];
+      z[l] = v * inv_pivot[r0 + l];
+    }
+  }
+}
+
 /* the update runs are the factorisation's work: have them vectorised at any -O level (GCC's -O2
    leaves loops of unknown length scalar) */
 #if defined(__GNUC__) && !defined(__clang__)
@@ -353,8 +384,10 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
   const int* diag = p->diag;
   const int* row_op = plan;
   const int* ops = plan + ops_at(n);
+  const int m = n % FTCAS_LU_BLOCK;   /* the rows before the solve's first block */
   for (int q = 0; q < nnz; ++q) lu[q] = 0.0;
   for (int q = 0; q < p->nnz_a; ++q) lu[p->a2lu[q]] += a[q];
+  lu[nnz] = 0.0;                      /* read where a tile has no entry */
   for (int i = 0; i < n; ++i) {
     const int beg = rowptr[i], end = rowptr[i + 1], d = diag[i];
     const double rowmax = row_abs_max(lu + beg, end - beg);
@@ -392,34 +425,7 @@ int ftcas_lu_factor_planned(const ftcas_lu_pattern* p, const int* plan, const do
       return FTCAS_LU_SINGULAR;
     }
     inv_pivot[i] = 1.0 / lu[d];
-  }
-  /* the solve's copy of the factors, in its tiles, and the inverses of the blocks' triangles */
-  const int K = FTCAS_LU_BLOCK, nb = n / K;
-  const long ntiles = plan[blk_ptr_at(n) + 2 * nb];
-  const int* tile_src = ops + row_op[n] + ntiles;
-  double* sol = lu + nnz + 1;
-  lu[nnz] = 0.0;                      /* read where a tile has no entry */
-  for (long k = 0; k < (long)K * K * ntiles; ++k) sol[k] = lu[tile_src[k]];
-  double* inv = sol + (long)K * K * ntiles;
-  const int* tri = tile_src + (long)K * K * ntiles;
-  for (int b = 0; b < nb; ++b, inv += 2 * K * K, tri += 2 * K * K) {
-    const int r0 = n % K + K * b;
-    /* column k of L^-1 (unit lower): L y = e_k from the top; of U^-1: U y = e_k from the bottom, by the
-       pivots' reciprocals; both column by column, rows as lanes */
-    for (int k = 0; k < K; ++k) {
-      double* y = inv + K * k;
-      for (int l = 0; l < K; ++l) {
-        double v = l == k ? 1.0 : 0.0;
-        for (int j = 0; j < l; ++j) v -= lu[tri[K * l + j]] * y[j];
-        y[l] = v;
-      }
-      double* z = inv + K * K + K * k;
-      for (int l = K - 1; l >= 0; --l) {
-        double v = l == k ? 1.0 : 0.0;
-        for (int j = l + 1; j < K; ++j) v -= lu[tri[K * K + K * l + j]] * z[j];
-        z[l] = v * inv_pivot[r0 + l];
-      }
-    }
+    if (i >= m && (i - m) % FTCAS_LU_BLOCK == FTCAS_LU_BLOCK - 1) block_copy(p, plan, lu, inv_pivot, (i - m) / FTCAS_LU_BLOCK);
   }
   return FTCAS_LU_OK;
 }
