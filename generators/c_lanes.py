@@ -39,6 +39,14 @@ _STORE = re.compile(rf"^  if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=({_VAR});$")
 # Jacobian coefficients c): read once and broadcast
 SHARED_ARGS = (6, 8, 9)
 _LOGIC_NAMES = {"<": "lt", "<=": "le", "==": "eq", "!=": "ne", "&&": "and", "||": "or"}
+# the functions with a four-lane form in the prelude (the same bits lane by lane: fmax / fmin as ftcas_fmax /
+# ftcas_fmin, CasADi's casadi_fmax and casadi_fabs as C99's inside): each was called lane by lane before, some
+# 20 of them in a tread block's residual
+_VECTOR1 = {"sqrt": "ftcas_vsqrt", "fabs": "ftcas_vfabs", "casadi_fabs": "ftcas_vfabs", "casadi_sign": "ftcas_vsign"}
+_VECTOR2 = {"casadi_fmax": "ftcas_vfmax", "casadi_fmin": "ftcas_vfmin"}
+# libm's costly ones: called once where all lanes hold the same arguments
+_COSTLY = {"pow", "exp", "log", "tanh", "sinh", "cosh", "erf", "tan", "asin", "acos", "atan", "sin", "cos", "atan2",
+           "fmod"}
 
 # the lane helpers: a comparison's lanes are 1.0 or 0.0 as CasADi's scalar ones, a select takes the lane of its
 # first operand where the condition's lane is non-zero (NaN included, as C's ?:)
@@ -69,11 +77,45 @@ static inline ftcas_vd ftcas_vsel(ftcas_vd c, ftcas_vd a, ftcas_vd b) {
   const ftcas_vm m = c != 0.0;
   return (ftcas_vd)(((ftcas_vm)a & m) | ((ftcas_vm)b & ~m));
 }
+/* C99's fmax / fmin as the scalar ftcas_fmax / ftcas_fmin (the other operand where one is NaN), fabs (the sign bit
+   cleared) and CasADi's sign on all lanes at once: the same comparisons and selections lane by lane */
+static inline ftcas_vd ftcas_vpick(ftcas_vm m, ftcas_vd a, ftcas_vd b) {
+  return (ftcas_vd)(((ftcas_vm)a & m) | ((ftcas_vm)b & ~m));
+}
+static inline ftcas_vd ftcas_vfmax(ftcas_vd x, ftcas_vd y) { return ftcas_vpick((x > y) | (y != y), x, y); }
+static inline ftcas_vd ftcas_vfmin(ftcas_vd x, ftcas_vd y) { return ftcas_vpick((x < y) | (y != y), x, y); }
+static inline ftcas_vd ftcas_vfabs(ftcas_vd x) { return (ftcas_vd)((ftcas_vm)x & ~(ftcas_vm)ftcas_splat(-0.0)); }
+static inline ftcas_vd ftcas_vsign(ftcas_vd x) {
+  return ftcas_vpick(x < 0.0, ftcas_splat(-1.0), ftcas_vpick(x > 0.0, ftcas_splat(1.0), x));
+}
+/* sqrt is correctly rounded (IEEE 754) in its vector instructions as in the scalar one: the same bits */
+#if defined(__AVX__)
+#include <immintrin.h>
+static inline ftcas_vd ftcas_vsqrt(ftcas_vd x) { return (ftcas_vd)_mm256_sqrt_pd((__m256d)x); }
+#elif defined(__SSE2__)
+#include <emmintrin.h>
+static inline ftcas_vd ftcas_vsqrt(ftcas_vd x) {
+  const __m128d lo = _mm_sqrt_pd(_mm_set_pd(x[1], x[0])), hi = _mm_sqrt_pd(_mm_set_pd(x[3], x[2]));
+  return (ftcas_vd){lo[0], lo[1], hi[0], hi[1]};
+}
+#else
+static inline ftcas_vd ftcas_vsqrt(ftcas_vd x) { return (ftcas_vd){sqrt(x[0]), sqrt(x[1]), sqrt(x[2]), sqrt(x[3])}; }
+#endif
 FTCAS_SERIES_FUNCTIONS
 #define FTCAS_LANES1(r, f, a) do { const ftcas_vd a_ = (a); \
   r = (ftcas_vd){f(a_[0]), f(a_[1]), f(a_[2]), f(a_[3])}; } while (0)
 #define FTCAS_LANES2(r, f, a, b) do { const ftcas_vd a_ = (a), b_ = (b); \
   r = (ftcas_vd){f(a_[0], b_[0]), f(a_[1], b_[1]), f(a_[2], b_[2]), f(a_[3], b_[3])}; } while (0)
+/* a costly function (pow, exp, ...) whose lanes all hold the same bits, as where its arguments are parameters and
+   inputs every element shares (the tread's temperature shift), called once for all four */
+static inline int ftcas_same4(ftcas_vd a) {
+  const ftcas_vm m = (ftcas_vm)a;
+  return m[0] == m[1] && m[0] == m[2] && m[0] == m[3];
+}
+#define FTCAS_SHARED1(r, f, a) do { const ftcas_vd s_ = (a); \
+  if (ftcas_same4(s_)) r = ftcas_splat(f(s_[0])); else FTCAS_LANES1(r, f, s_); } while (0)
+#define FTCAS_SHARED2(r, f, a, b) do { const ftcas_vd s_ = (a), t_ = (b); \
+  if (ftcas_same4(s_) && ftcas_same4(t_)) r = ftcas_splat(f(s_[0], t_[0])); else FTCAS_LANES2(r, f, s_, t_); } while (0)
 #define FTCAS_X4(f) f
 """
 EPILOGUE = """#else
@@ -156,10 +198,18 @@ def _lane_line(line: str) -> str:
             return f"  {m[1]}=({m[3]}*{m[3]});"
         if m[2] in ("ftcas_sin", "ftcas_cos"):
             return f"  {m[1]}=ftcas_v{m[2][6:]}({m[3]});"
+        if m[2] in _VECTOR1:
+            return f"  {m[1]}={_VECTOR1[m[2]]}({m[3]});"
+        if m[2] in _COSTLY:
+            return f"  FTCAS_SHARED1({m[1]}, {m[2]}, {m[3]});"
         return f"  FTCAS_LANES1({m[1]}, {m[2]}, {m[3]});"
     if m := _CALL2.match(line):
         if m[2] == "ftcas_atan2":
             return f"  {m[1]}=ftcas_vatan2({_operand(m[3])},{_operand(m[4])});"
+        if m[2] in _VECTOR2:
+            return f"  {m[1]}={_VECTOR2[m[2]]}({_operand(m[3])},{_operand(m[4])});"
+        if m[2] in _COSTLY:
+            return f"  FTCAS_SHARED2({m[1]}, {m[2]}, {_operand(m[3])}, {_operand(m[4])});"
         return f"  FTCAS_LANES2({m[1]}, {m[2]}, {_operand(m[3])}, {_operand(m[4])});"
     if m := _STORE.match(line):
         o = LANES * int(m[1])

@@ -44,8 +44,9 @@ def test_every_operation_gives_the_scalar_bits_lane_by_lane():
     lane = lane_function(body, "every")
     assert lane is not None                            # every line known
     # the rewrite met each kind of line CasADi wrote (the function covers them)
-    for form in ("ftcas_ld4(", "ftcas_splat(", "FTCAS_LANES1(", "FTCAS_LANES2(", "ftcas_vsel(", "ftcas_vlt(",
-                 "ftcas_vle(", "ftcas_veq(", "ftcas_vne(", "ftcas_vand(", "ftcas_vor(", "ftcas_vnot(", "ftcas_st4("):
+    for form in ("ftcas_ld4(", "ftcas_splat(", "FTCAS_LANES1(", "FTCAS_SHARED1(", "FTCAS_SHARED2(", "ftcas_vsel(",
+                 "ftcas_vlt(", "ftcas_vle(", "ftcas_veq(", "ftcas_vne(", "ftcas_vand(", "ftcas_vor(", "ftcas_vnot(",
+                 "ftcas_vsqrt(", "ftcas_vfabs(", "ftcas_vfmax(", "ftcas_vfmin(", "ftcas_vsign(", "ftcas_st4("):
         assert form in lane, form
     block, done = lane_block(body, ["every"])
     harness = """
@@ -66,8 +67,9 @@ int every_scalar(const double* a, const double* b, double* out) {
     n = fn.size1_out(0)
     specials = [0.7, -1.3, 0.0, -0.0, 2.0, np.inf, -np.inf, np.nan, 1e-300, 3.0, -2.5, 1e300]
     pairs = [(x, y) for x in specials for y in specials]
-    for start in range(0, len(pairs), 4):
-        group = pairs[start:start + 4]
+    # four lanes of different arguments, then all four alike (the costly functions are called once then)
+    groups = [pairs[start:start + 4] for start in range(0, len(pairs), 4)] + [[p] * 4 for p in pairs]
+    for group in groups:
         group += [group[-1]] * (4 - len(group))
         a = np.array([p[0] for p in group])
         b = np.array([p[1] for p in group])
