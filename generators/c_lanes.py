@@ -4,8 +4,10 @@ CasADi writes each function as one operation a line on scalar locals. The same l
 ``double __attribute__((vector_size(32)))`` locals evaluate four elements of an array in one pass:
 lane l reads its arguments from ``arg[4 i + l]`` and writes its results to ``res[4 o + l]``; the inputs,
 time and coefficients (arguments 6, 8, 9) are every lane's, read from lane 0's. Every
-operation is IEEE double arithmetic lane by lane, the inline series of atan2, sin and cos run four lanes at
-once, and the other functions without a vector form in C (sqrt, fmax, pow, ...) are called lane by lane, so each lane computes the bits the scalar function does: the
+operation is IEEE double arithmetic lane by lane; the inline series of atan2, sin and cos, sqrt (correctly
+rounded in either form), fabs, sign, fmax and fmin run four lanes at once; the other functions (pow, exp,
+floor, ...) are called lane by lane, or once where all four lanes hold the same arguments, so each lane
+computes the bits the scalar function does: the
 step driver may take either (``ftcas_kernel.residual4``, ``update4``, ``output4``, 0 where a function has a
 line this rewrite does not know). Compilers without GCC's vector extensions leave the table's entries 0.
 """
@@ -73,15 +75,13 @@ static inline ftcas_vd ftcas_vne(ftcas_vd a, ftcas_vd b) { return ftcas_truth(a 
 static inline ftcas_vd ftcas_vand(ftcas_vd a, ftcas_vd b) { return ftcas_truth((a != 0.0) & (b != 0.0)); }
 static inline ftcas_vd ftcas_vor(ftcas_vd a, ftcas_vd b) { return ftcas_truth((a != 0.0) | (b != 0.0)); }
 static inline ftcas_vd ftcas_vnot(ftcas_vd a) { return ftcas_truth(a == 0.0); }
-static inline ftcas_vd ftcas_vsel(ftcas_vd c, ftcas_vd a, ftcas_vd b) {
-  const ftcas_vm m = c != 0.0;
-  return (ftcas_vd)(((ftcas_vm)a & m) | ((ftcas_vm)b & ~m));
-}
-/* C99's fmax / fmin as the scalar ftcas_fmax / ftcas_fmin (the other operand where one is NaN), fabs (the sign bit
-   cleared) and CasADi's sign on all lanes at once: the same comparisons and selections lane by lane */
+/* a's lanes where the mask m is set, b's elsewhere */
 static inline ftcas_vd ftcas_vpick(ftcas_vm m, ftcas_vd a, ftcas_vd b) {
   return (ftcas_vd)(((ftcas_vm)a & m) | ((ftcas_vm)b & ~m));
 }
+static inline ftcas_vd ftcas_vsel(ftcas_vd c, ftcas_vd a, ftcas_vd b) { return ftcas_vpick(c != 0.0, a, b); }
+/* C99's fmax / fmin as the scalar ftcas_fmax / ftcas_fmin (the other operand where one is NaN), fabs (the sign bit
+   cleared) and CasADi's sign on all lanes at once: the same comparisons and selections lane by lane */
 static inline ftcas_vd ftcas_vfmax(ftcas_vd x, ftcas_vd y) { return ftcas_vpick((x > y) | (y != y), x, y); }
 static inline ftcas_vd ftcas_vfmin(ftcas_vd x, ftcas_vd y) { return ftcas_vpick((x < y) | (y != y), x, y); }
 static inline ftcas_vd ftcas_vfabs(ftcas_vd x) { return (ftcas_vd)((ftcas_vm)x & ~(ftcas_vm)ftcas_splat(-0.0)); }
@@ -136,7 +136,7 @@ def _series_functions() -> str:
     def horner(coefficients):
         return scalar_horner(coefficients, "    ", "ftcas_vd p = ftcas_splat({!r});")
 
-    magnitude = "(ftcas_vd)((ftcas_vm){v} & ~(ftcas_vm)ftcas_splat(-0.0))"
+    magnitude = "ftcas_vfabs({v})"
     lanes = "in[0] && in[1] && in[2] && in[3]"
     return f"""static inline ftcas_vd ftcas_vatan2(ftcas_vd y, ftcas_vd x) {{
   const ftcas_vd t = y / x, u = t * t;

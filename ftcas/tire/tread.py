@@ -43,7 +43,6 @@ def friction_parameter_names() -> list[str]:
                                                                     "blocking_velocity"]
 
 
-
 class TreadBlock(BeltComponent):
     """One tread block. Options: ``shapes``, ``belt_width``, ``free_rim``, ``road`` (a :class:`~ftcas.road.Road`),
     ``thermal`` (surface temperature and heat flow of the thermal model, :mod:`ftcas.tire.thermal`),
