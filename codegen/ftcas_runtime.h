@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 13
+#define FTCAS_ABI_VERSION 14
 
 /* status codes */
 #define FTCAS_OK 0
@@ -57,10 +57,10 @@ typedef struct {
   int nrows_jac;           /* how many: entry k is the rows_jac_entries[k]-th nonzero of eval's J */
   const int* rows_jac_entries;
   int active_reads_modes;  /* 1: the activity check reads the element's modes */
-  /* optional (may be 0): residual, update and output for four elements at once, the same bits lane by lane;
-   * lane l's arguments at arg[4 i + l], its results at res[4 o + l]; the inputs u, time t and coefficients c are
-   * the same for every lane, read from lane 0's (generators/c_lanes.py) */
-  ftcas_fn residual4, update4, output4;
+  /* optional (may be 0): residual, update, output, activity check and group bound for four elements at once, the
+   * same bits lane by lane; lane l's arguments at arg[4 i + l], its results at res[4 o + l]; the inputs u, time t
+   * and coefficients c are the same for every lane, read from lane 0's (generators/c_lanes.py) */
+  ftcas_fn residual4, update4, output4, active4, bound4;
 } ftcas_kernel;
 
 typedef struct {

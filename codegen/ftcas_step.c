@@ -45,6 +45,9 @@ struct ftcas_instance {
   double* act_last;                   /* per element of screened arrays: its activity when last looked at */
   unsigned char* y_zeroed;            /* ... its vanishing outputs in y_all are zeros (ftcas_outputs) */
   unsigned char* group_head;          /* per element of screened arrays with a group bound: first of its group */
+  /* screen_array's lists, sized for the largest screened array (and FTCAS_LANES - 1 more results) */
+  int *scr_pending, *scr_pending_group, *scr_bound_at, *scr_checks;
+  double *scr_bound, *scr_act;
   int* xrun_off;                      /* per array: offset into xrun, -1 when no element shares its predecessor's unknowns */
   int* xrun;                          /* ... per element: the first element of its run of elements with the same unknowns */
   int act_valid;                      /* act_last is of the state the last accepted step ended at */
@@ -131,7 +134,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_cyc); free(s->sym_cyc_ptr); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
@@ -389,10 +392,9 @@ static int blame_member(ftcas_instance* s, const ftcas_array* fa, int e, const d
 /* the four lanes' arguments for elements e[0 .. 3] of array a (a short batch repeats its last element; such a
  * lane's results go unused): each lane's unknowns and the rates the kernel reads, gathered once for lanes of
  * one run of shared unknowns (xrun_of), the inputs from uloc (gather_inputs) */
-static void lanes_gather(ftcas_instance* s, const ftcas_array* a, const int* e, const double* x, const double* v,
-                         const double* acc, const double* modes, const double* t, const double* c) {
+static void lanes_gather(ftcas_instance* s, const ftcas_array* a, const int* e, int reads, const double* x,
+                         const double* v, const double* acc, const double* modes, const double* t, const double* c) {
   const int nx = a->nq + a->nz + a->nw, mx = s->lane_stride;
-  const int reads = s->m->kernels[a->kernel].rates_read;
   const int grounded = s->grounded[a - s->m->arrays];
   const double** arg = s->lane_arg;
   int from = 0, run_from = -1;
@@ -421,12 +423,12 @@ static void lanes_gather(ftcas_instance* s, const ftcas_array* a, const int* e, 
 }
 
 /* the four-lane function f4 on the n <= FTCAS_LANES elements e[0 .. n) of array a (a short batch is padded as in
- * lanes_gather), lane l's results at out + l stride */
-static inline int lanes_eval(ftcas_instance* s, const ftcas_array* a, ftcas_fn f4, int* e, int n, const double* x,
-                      const double* v, const double* acc, const double* modes, const double* t, const double* c,
-                      double* out, int stride) {
+ * lanes_gather), lane l's results at out + l stride; reads: the rates f4 reads (ftcas_kernel.rates_read's bits) */
+static inline int lanes_eval(ftcas_instance* s, const ftcas_array* a, ftcas_fn f4, int* e, int n, int reads,
+                             const double* x, const double* v, const double* acc, const double* modes, const double* t,
+                             const double* c, double* out, int stride) {
   for (int l = n; l < FTCAS_LANES; ++l) e[l] = e[n - 1];
-  lanes_gather(s, a, e, x, v, acc, modes, t, c);
+  lanes_gather(s, a, e, reads, x, v, acc, modes, t, c);
   for (int l = 0; l < FTCAS_LANES; ++l) {
     s->lane_res[l] = out + (size_t)l * stride;
     s->lane_res[FTCAS_LANES + l] = NULL;
@@ -439,7 +441,7 @@ static inline int lanes_eval(ftcas_instance* s, const ftcas_array* a, ftcas_fn f
 static int assemble_lanes(ftcas_instance* s, const ftcas_array* a, const ftcas_kernel* k, int* e, int n,
                           const double* x, const double* v, const double* acc, const double* modes, const double* u,
                           const double* t, const double* c, double* r) {
-  if (lanes_eval(s, a, k->residual4, e, n, x, v, acc, modes, t, c, s->lane_r, s->lane_stride))
+  if (lanes_eval(s, a, k->residual4, e, n, k->rates_read, x, v, acc, modes, t, c, s->lane_r, s->lane_stride))
     return fail(s, FTCAS_ERR_KERNEL, "kernel %s failed on elements %s[%d..%d]", k->name, a->name, e[0], e[n - 1]);
   for (int l = 0; l < n; ++l) {
     const int st = add_element(s, a, e[l], *t, s->lane_r + (size_t)l * s->lane_stride, r, NULL);
@@ -552,6 +554,98 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
   return FTCAS_OK;
 }
 
+/* function `which` (K_ACTIVE or K_BOUND) of the elements list[0 .. n) of array a into out[0 .. n) (room for
+ * FTCAS_LANES - 1 more): four at a time by its four-lane form where the kernel has one (the same bits), else one at
+ * a time; each counts as an activity check */
+static int eval_list(ftcas_instance* s, const ftcas_array* a, int which, const int* list, int n, const double* x,
+                     const double* v, const double* acc, const double* modes, double t, const double* c,
+                     double* out) {
+  const ftcas_kernel* k = &s->m->kernels[a->kernel];
+  const ftcas_fn f4 = which == K_BOUND ? k->bound4 : k->active4;
+  /* a group bound reads the unknowns alone, an activity check the rates too where it says so */
+  const int rates = which == K_ACTIVE && k->active_rates;
+  const char* what = which == K_BOUND ? "group activity bound" : "activity check";
+  if (f4) {
+    for (int j = 0; j < n; j += FTCAS_LANES) {
+      int e[FTCAS_LANES];
+      const int nl = n - j < FTCAS_LANES ? n - j : FTCAS_LANES;
+      for (int l = 0; l < nl; ++l) e[l] = list[j + l];
+      s->stats.activity_checks += nl;
+      if (lanes_eval(s, a, f4, e, nl, rates ? k->rates_read : 0, x, v, acc, modes, &t, c, out + j, 1))
+        return fail(s, FTCAS_ERR_KERNEL, "%s failed on elements %s[%d..%d]", what, a->name, e[0], e[nl - 1]);
+    }
+    return FTCAS_OK;
+  }
+  gather_cache gc = {-1, -1};
+  for (int j = 0; j < n; ++j) {
+    const int e = list[j];
+    if (rates) gather_cached(s, a, e, x, v, acc, &gc);
+    else gather_x_cached(s, a, e, x, &gc);
+    if (call(s, a, e, which, modes, t, c, out + j, NULL))
+      return fail(s, FTCAS_ERR_KERNEL, "%s failed on element %s[%d]", what, a->name, e);
+  }
+  return FTCAS_OK;
+}
+
+/* screen's look at the far elements of screened array ia (mark = 0: the step's end check) or at every element
+ * (mark = 1 without a last look to go by): each one's activity into act_last, as screened_activity gives it (1
+ * where a mode says active, its group's bound B where B <= 0 proves the group inactive, else its own check), the
+ * group bounds and then the checks each a list at a time (eval_list: four at a time, a tread's segments and its
+ * blocks on one segment side by side); far and the count as screen's */
+static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, const double* v, const double* acc,
+                        const double* modes, double t, const double* c, int* counted) {
+  const ftcas_array* a = &s->m->arrays[ia];
+  const ftcas_kernel* k = &s->m->kernels[a->kernel];
+  const double margin = k->active_margin;
+  unsigned char* far = s->far + s->far_off[ia];
+  double* act_last = s->act_last + s->far_off[ia];
+  const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
+  int *pending = s->scr_pending, *pending_group = s->scr_pending_group, *bound_at = s->scr_bound_at;
+  int* checks = s->scr_checks;
+  int npending = 0, nbounds = 0, nchecks = 0, group = -1, count = 0;
+#define FTCAS_SETTLE(e, act)                                   \
+  do {                                                         \
+    const double act_ = (act);                                 \
+    act_last[e] = act_;                                        \
+    if (mark) {                                                \
+      far[e] = act_ < -margin;                                 \
+      count += far[e];                                         \
+    } else if (act_ > 0.0) {                                   \
+      far[e] = 0;                                              \
+      count++;                                                 \
+    }                                                          \
+  } while (0)
+  for (int e = 0; e < a->count; ++e) {
+    if (heads && heads[e]) group = -1;  /* a new group: its bound not asked for yet */
+    if (!mark && !far[e]) continue;
+    if (active_by_mode(k, a, modes, e)) {
+      FTCAS_SETTLE(e, 1.0);
+      continue;
+    }
+    if (!heads) {
+      checks[nchecks++] = e;
+      continue;
+    }
+    if (group < 0) {                  /* at its first element that needs it, as screened_activity */
+      group = nbounds;
+      bound_at[nbounds++] = e;
+    }
+    pending_group[npending] = group;
+    pending[npending++] = e;
+  }
+  int st = eval_list(s, a, K_BOUND, bound_at, nbounds, x, v, acc, modes, t, c, s->scr_bound);
+  for (int j = 0; j < npending && !st; ++j) {
+    const double b = s->scr_bound[pending_group[j]];
+    if (b <= 0.0) FTCAS_SETTLE(pending[j], b);
+    else checks[nchecks++] = pending[j];
+  }
+  if (!st) st = eval_list(s, a, K_ACTIVE, checks, nchecks, x, v, acc, modes, t, c, s->scr_act);
+  for (int j = 0; j < nchecks && !st; ++j) FTCAS_SETTLE(checks[j], s->scr_act[j]);
+#undef FTCAS_SETTLE
+  *counted += count;
+  return st;
+}
+
 /* mark (mark = 1) the elements of screened arrays further than their margin from activity, or
  * (mark = 0) count the marked ones that came into action; at (x, v, acc, u, t). Marking after an
  * accepted step takes each element's activity where it was last looked at in that step (at its end:
@@ -579,25 +673,9 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
         counted += f;
       }
     } else {
-      const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
-      group_bound gb = {0, 0.0};
-      gather_cache gc = {-1, -1};
       gather_inputs(s, a, u);
-      for (int e = 0; e < n; ++e) {
-        if (heads && heads[e]) gb.valid = 0;
-        if (!mark && !far[e]) continue;
-        double act;
-        const int st = screened_activity(s, a, k, e, heads ? &gb : NULL, x, v, acc, modes, t, c, &act, &gc);
-        if (st) return st;
-        act_last[e] = act;
-        if (mark) {
-          far[e] = act < -margin;
-          counted += far[e];
-        } else if (act > 0.0) {
-          far[e] = 0;
-          counted++;
-        }
-      }
+      const int st = screen_array(s, ia, mark, x, v, acc, modes, t, c, &counted);
+      if (st) return st;
     }
     if (mark) {                       /* the iterations' list of the elements left in */
       int* near = s->near + s->far_off[ia];
@@ -987,6 +1065,16 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     s->near_count = (int*)calloc(m->narrays ? m->narrays : 1, sizeof(int));
     if (!s->near || !s->near_count) ok = 0;
     s->act_last = dalloc(nfar, &ok);
+    size_t largest = 0;
+    for (int ia = 0; ia < m->narrays; ++ia)
+      if (s->far_off[ia] >= 0 && (size_t)m->arrays[ia].count > largest) largest = (size_t)m->arrays[ia].count;
+    s->scr_pending = (int*)calloc(largest + 1, sizeof(int));
+    s->scr_pending_group = (int*)calloc(largest + 1, sizeof(int));
+    s->scr_bound_at = (int*)calloc(largest + 1, sizeof(int));
+    s->scr_checks = (int*)calloc(largest + 1, sizeof(int));
+    if (!s->scr_pending || !s->scr_pending_group || !s->scr_bound_at || !s->scr_checks) ok = 0;
+    s->scr_bound = dalloc(largest + FTCAS_LANES, &ok);
+    s->scr_act = dalloc(largest + FTCAS_LANES, &ok);
     s->y_zeroed = (unsigned char*)calloc(nfar ? nfar : 1, 1);
     if (!s->y_zeroed) ok = 0;
     /* groups of a group bound: consecutive elements with the same local variables and bound parameters */
@@ -1477,7 +1565,8 @@ static void take_modes(ftcas_instance* s, const ftcas_array* a, int e, const dou
 /* the updates of the n <= FTCAS_LANES elements e[0 .. n) of array a by its four-lane function: every lane reads
  * its own modes alone, so that all read them before any is written (as one at a time) */
 static int update_lanes(ftcas_instance* s, const ftcas_array* a, int* e, int n, const double* c) {
-  if (lanes_eval(s, a, s->m->kernels[a->kernel].update4, e, n, s->x, s->v, s->acc, s->modes, &s->t, c, s->lane_y,
+  const ftcas_kernel* k = &s->m->kernels[a->kernel];
+  if (lanes_eval(s, a, k->update4, e, n, k->rates_read, s->x, s->v, s->acc, s->modes, &s->t, c, s->lane_y,
                  s->lane_ystride))
     return fail(s, FTCAS_ERR_KERNEL, "mode update failed on %s[%d..%d]", a->name, e[0], e[n - 1]);
   for (int l = 0; l < n; ++l) take_modes(s, a, e[l], s->lane_y + (size_t)l * s->lane_ystride);
@@ -1764,8 +1853,9 @@ static void store_outputs(const ftcas_model* m, int ia, int e, const double* out
  * evaluated only) */
 static int output_lanes(ftcas_instance* s, int ia, int* e, int n, double* yy) {
   const ftcas_array* a = &s->m->arrays[ia];
-  if (lanes_eval(s, a, s->m->kernels[a->kernel].output4, e, n, s->x, s->v, s->acc, s->modes, &s->t, NULL,
-                 s->lane_y, s->lane_ystride))
+  const ftcas_kernel* k = &s->m->kernels[a->kernel];
+  if (lanes_eval(s, a, k->output4, e, n, k->rates_read, s->x, s->v, s->acc, s->modes, &s->t, NULL, s->lane_y,
+                 s->lane_ystride))
     return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d..%d]", a->name, e[0], e[n - 1]);
   for (int l = 0; yy && l < n; ++l) store_outputs(s->m, ia, e[l], s->lane_y + (size_t)l * s->lane_ystride, yy);
   return FTCAS_OK;

@@ -53,7 +53,8 @@ def kernel_source(model: FlatModel) -> str:
             rows_entries = f"ftcas_rows_jac_entries_{i}"
             table.append(f"static const int {rows_entries}[{len(kernel.rows_jac_entries)}] = "
                          f"{{{', '.join(map(str, kernel.rows_jac_entries))}}};")
-        x4 = ", ".join(f"FTCAS_X4({w}_x4)" if w in with_lanes else "0" for w in lane_names[i].values())
+        x4 = ", ".join(f"FTCAS_X4({lane_names[i][f]}_x4)" if lane_names[i].get(f) in with_lanes else "0"
+                       for f in LANE_FUNCTIONS)
         rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s, %d, %d, %d, %s, %s, %d, %s, %s, %s, %d, %s, %d, %s}" % (
             kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names),
             active or "0", (active + "_work") if active else "0", float(kernel.active_margin),
@@ -73,8 +74,12 @@ def kernel_source(model: FlatModel) -> str:
 
 
 def _lane_wrappers(kernel) -> dict[str, str]:
-    """The generated names of the kernel's functions the driver evaluates four at a time."""
-    return {f: getattr(kernel, f).name() for f in LANE_FUNCTIONS}
+    """The generated names of the kernel's functions the driver evaluates four at a time (those it has: the activity
+    check and the group bound are optional)."""
+    functions = {f: getattr(kernel, f) for f in LANE_FUNCTIONS}
+    if not kernel.has_activity:
+        functions.pop("active")
+    return {f: fn.name() for f, fn in functions.items() if fn is not None}
 
 
 # C99's fmax / fmin (the other operand where one is NaN), inline: libm's are calls through the PLT that GCC

@@ -8,7 +8,7 @@ operation is IEEE double arithmetic lane by lane; the inline series of atan2, si
 rounded in either form), fabs, sign, fmax and fmin run four lanes at once; the other functions (pow, exp,
 floor, ...) are called lane by lane, or once where all four lanes hold the same arguments, so each lane
 computes the bits the scalar function does: the
-step driver may take either (``ftcas_kernel.residual4``, ``update4``, ``output4``, 0 where a function has a
+step driver may take either (``ftcas_kernel.residual4``, ``update4``, ``output4``, ``active4``, ``bound4``, 0 where a function has a
 line this rewrite does not know). Compilers without GCC's vector extensions leave the table's entries 0.
 """
 from __future__ import annotations
@@ -16,11 +16,12 @@ from __future__ import annotations
 import re
 
 LANES = 4
-# the functions the step driver evaluates lane-wise: its hot loops (Newton iterations, mode updates, outputs).
-# The Jacobian's functions run once a factorisation and stay scalar; so do the activity checks, which come one
-# or two at a time between elements that need none: four at a time they took as long with libm's sin and cos
-# in them, and with the inline series 2 % less on the rt set, no less on the standard one (sixteenth session)
-FUNCTIONS = ("residual", "update", "output")
+# the functions the step driver evaluates lane-wise: its hot loops (Newton iterations, mode updates, outputs) and
+# the step's end check of the elements screened out of it (activity checks and group bounds, a list at a time).
+# The Jacobian's functions run once a factorisation and stay scalar; so do the activity checks inside the
+# iterations, which come one or two at a time between elements that need none (four at a time there: 2 % less on
+# the rt set, no less on the standard one, sixteenth session)
+FUNCTIONS = ("residual", "update", "output", "active", "bound")
 
 _VAR = r"[ar]\d+"
 _NUM = r"-?(?:\d+\.\d*(?:e[-+]\d+)?|\d+e[-+]\d+|\d+\.?)"

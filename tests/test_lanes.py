@@ -145,14 +145,15 @@ def _lane_entries(model: CompiledModel) -> dict[str, tuple[bool, ...]]:
     lib.ftcas_generated_kernels.restype = ctypes.POINTER(KernelStruct)
     table = lib.ftcas_generated_kernels(ctypes.byref(n))
     return {table[i].name.decode() + f"#{i}": tuple(bool(getattr(table[i], f)) for f in
-                                                    ("residual4", "update4", "output4"))
+                                                    ("residual4", "update4", "output4", "active4", "bound4"))
             for i in range(n.value)}
 
 
 def test_a_tire_rolls_to_the_same_bits_four_elements_at_a_time():
     """The rt set rolling over the cleat (blocks touching down and lifting off, the side walls' sliders sticking
-    and sliding) with the four-lane residuals, mode updates and outputs and with the scalar
-    functions alone (the library built with FTCAS_NO_LANES): the same hub wrench bits every step, the same
+    and sliding) with the four-lane residuals, mode updates, outputs, and activity checks and group bounds at
+    the steps' ends (the elements screened out of them: tread segments, side-wall nodes, rim flanges) and with
+    the scalar functions alone (the library built with FTCAS_NO_LANES): the same hub wrench bits every step, the same
     state, per-element outputs and counts at the end."""
     case = prepare(PASSENGER, "rt", segments=60, shapes=3, blocks=15, strips=5, h=2.5e-4, duration=0.4)
     flat = case.tire.flat
@@ -163,7 +164,9 @@ def test_a_tire_rolls_to_the_same_bits_four_elements_at_a_time():
     assert not any(any(v) for v in _lane_entries(scalar_model).values())
     tread = [v for k, v in lanes.items() if k.startswith("TreadBlock")]
     fused = [v for k, v in lanes.items() if k.startswith("belt+")]
-    assert tread == [(True, True, True)] and fused and all(f[0] and f[2] for f in fused)
+    assert tread == [(True,) * 5] and fused and all(f[0] and f[2] for f in fused)
+    walls = [v for k, v in lanes.items() if k.startswith("SidewallContact")]
+    assert len(walls) == 2 and all(w[3] and w[4] for w in walls)
     scalar = Rolling("scalar", case.tire, Instance(scalar_model), case.pressed, case.inputs, case.h)
     res_lanes, _, st_lanes = case.roll(1e-5)
     res_scalar, _, st_scalar = scalar.roll(1e-5)

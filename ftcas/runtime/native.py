@@ -16,7 +16,7 @@ from ..errors import SimulationError
 from ..modeling.flat import FlatModel
 from .build import build_shared
 
-ABI_VERSION = 13
+ABI_VERSION = 14
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -40,7 +40,7 @@ class KernelStruct(C.Structure):
                                                     ("bound_params", _i), ("rows_jac", _fn), ("rows_jac_work", _fn),
                                                     ("nrows_jac", C.c_int), ("rows_jac_entries", _i),
                                                     ("active_reads_modes", C.c_int)] + \
-        [(n, _fn) for n in ("residual4", "update4", "output4")]
+        [(n, _fn) for n in ("residual4", "update4", "output4", "active4", "bound4")]
 
 
 class ArrayStruct(C.Structure):
