@@ -45,8 +45,9 @@ struct ftcas_instance {
   double* act_last;                   /* per element of screened arrays: its activity when last looked at */
   unsigned char* y_zeroed;            /* ... its vanishing outputs in y_all are zeros (ftcas_outputs) */
   unsigned char* group_head;          /* per element of screened arrays with a group bound: first of its group */
+  int* group_len;                     /* ... at its first element: how many elements the group has */
   /* screen_array's lists, sized for the largest screened array (and FTCAS_LANES - 1 more results) */
-  int *scr_pending, *scr_pending_group, *scr_bound_at, *scr_checks;
+  int *scr_pending, *scr_pending_to, *scr_pending_group, *scr_bound_at, *scr_checks;
   double *scr_bound, *scr_act;
   int* xrun_off;                      /* per array: offset into xrun, -1 when no element shares its predecessor's unknowns */
   int* xrun;                          /* ... per element: the first element of its run of elements with the same unknowns */
@@ -134,7 +135,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_cyc); free(s->sym_cyc_ptr); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
@@ -600,9 +601,12 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
   unsigned char* far = s->far + s->far_off[ia];
   double* act_last = s->act_last + s->far_off[ia];
   const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
-  int *pending = s->scr_pending, *pending_group = s->scr_pending_group, *bound_at = s->scr_bound_at;
-  int* checks = s->scr_checks;
-  int npending = 0, nbounds = 0, nchecks = 0, group = -1, count = 0;
+  const int* group_len = heads ? s->group_len + s->far_off[ia] : NULL;
+  /* the elements waiting for their group's bound, in runs [from, to) of one group (a whole group of far elements
+   * at once: most of a tread's segments and a side wall's nodes at the step's end) */
+  int *pending_from = s->scr_pending, *pending_to = s->scr_pending_to, *pending_group = s->scr_pending_group;
+  int *bound_at = s->scr_bound_at, *checks = s->scr_checks;
+  int npending = 0, nbounds = 0, nchecks = 0, count = 0;
 #define FTCAS_SETTLE(e, act)                                   \
   do {                                                         \
     const double act_ = (act);                                 \
@@ -615,29 +619,50 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
       count++;                                                 \
     }                                                          \
   } while (0)
-  for (int e = 0; e < a->count; ++e) {
-    if (heads && heads[e]) group = -1;  /* a new group: its bound not asked for yet */
-    if (!mark && !far[e]) continue;
-    if (active_by_mode(k, a, modes, e)) {
-      FTCAS_SETTLE(e, 1.0);
+  if (!heads) {
+    for (int e = 0; e < a->count; ++e) {
+      if (!mark && !far[e]) continue;
+      if (active_by_mode(k, a, modes, e)) FTCAS_SETTLE(e, 1.0);
+      else checks[nchecks++] = e;
+    }
+  }
+  for (int e0 = 0; heads && e0 < a->count; e0 += group_len[e0]) {
+    const int e1 = e0 + group_len[e0];
+    int visited = 0, by_mode = 0;
+    for (int e = e0; e < e1; ++e) visited += mark || far[e];
+    if (!visited) continue;
+    if (visited == e1 - e0)
+      for (int e = e0; e < e1 && !by_mode; ++e) by_mode = active_by_mode(k, a, modes, e);
+    if (visited == e1 - e0 && !by_mode) {   /* the whole group waits for its bound */
+      pending_from[npending] = e0;
+      pending_to[npending] = e1;
+      pending_group[npending++] = nbounds;
+      bound_at[nbounds++] = e0;
       continue;
     }
-    if (!heads) {
-      checks[nchecks++] = e;
-      continue;
+    int group = -1;                   /* its bound: asked for at its first element that needs it */
+    for (int e = e0; e < e1; ++e) {
+      if (!mark && !far[e]) continue;
+      if (active_by_mode(k, a, modes, e)) {
+        FTCAS_SETTLE(e, 1.0);
+        continue;
+      }
+      if (group < 0) {
+        group = nbounds;
+        bound_at[nbounds++] = e;
+      }
+      pending_from[npending] = e;
+      pending_to[npending] = e + 1;
+      pending_group[npending++] = group;
     }
-    if (group < 0) {                  /* at its first element that needs it, as screened_activity */
-      group = nbounds;
-      bound_at[nbounds++] = e;
-    }
-    pending_group[npending] = group;
-    pending[npending++] = e;
   }
   int st = eval_list(s, a, K_BOUND, bound_at, nbounds, x, v, acc, modes, t, c, s->scr_bound);
   for (int j = 0; j < npending && !st; ++j) {
     const double b = s->scr_bound[pending_group[j]];
-    if (b <= 0.0) FTCAS_SETTLE(pending[j], b);
-    else checks[nchecks++] = pending[j];
+    if (b <= 0.0)
+      for (int e = pending_from[j]; e < pending_to[j]; ++e) FTCAS_SETTLE(e, b);
+    else
+      for (int e = pending_from[j]; e < pending_to[j]; ++e) checks[nchecks++] = e;
   }
   if (!st) st = eval_list(s, a, K_ACTIVE, checks, nchecks, x, v, acc, modes, t, c, s->scr_act);
   for (int j = 0; j < nchecks && !st; ++j) FTCAS_SETTLE(checks[j], s->scr_act[j]);
@@ -666,20 +691,23 @@ static int screen(ftcas_instance* s, int mark, const double* x, const double* v,
     const int n = a->count;
     unsigned char* far = s->far + s->far_off[ia];
     double* act_last = s->act_last + s->far_off[ia];
+    int* near = s->near + s->far_off[ia];   /* the iterations' list of the elements left in */
+    int n_near = 0;
     if (mark && s->act_valid) {
       for (int e = 0; e < n; ++e) {
         const int f = act_last[e] < -margin;
         far[e] = (unsigned char)f;
         counted += f;
+        near[n_near] = e;
+        n_near += !f;
       }
-    } else {
-      gather_inputs(s, a, u);
-      const int st = screen_array(s, ia, mark, x, v, acc, modes, t, c, &counted);
-      if (st) return st;
+      s->near_count[ia] = n_near;
+      continue;
     }
-    if (mark) {                       /* the iterations' list of the elements left in */
-      int* near = s->near + s->far_off[ia];
-      int n_near = 0;
+    gather_inputs(s, a, u);
+    const int st = screen_array(s, ia, mark, x, v, acc, modes, t, c, &counted);
+    if (st) return st;
+    if (mark) {
       for (int e = 0; e < n; ++e) {
         near[n_near] = e;
         n_near += !far[e];
@@ -1069,18 +1097,20 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     for (int ia = 0; ia < m->narrays; ++ia)
       if (s->far_off[ia] >= 0 && (size_t)m->arrays[ia].count > largest) largest = (size_t)m->arrays[ia].count;
     s->scr_pending = (int*)calloc(largest + 1, sizeof(int));
+    s->scr_pending_to = (int*)calloc(largest + 1, sizeof(int));
     s->scr_pending_group = (int*)calloc(largest + 1, sizeof(int));
     s->scr_bound_at = (int*)calloc(largest + 1, sizeof(int));
     s->scr_checks = (int*)calloc(largest + 1, sizeof(int));
-    if (!s->scr_pending || !s->scr_pending_group || !s->scr_bound_at || !s->scr_checks) ok = 0;
+    if (!s->scr_pending || !s->scr_pending_to || !s->scr_pending_group || !s->scr_bound_at || !s->scr_checks) ok = 0;
     s->scr_bound = dalloc(largest + FTCAS_LANES, &ok);
     s->scr_act = dalloc(largest + FTCAS_LANES, &ok);
     s->y_zeroed = (unsigned char*)calloc(nfar ? nfar : 1, 1);
     if (!s->y_zeroed) ok = 0;
     /* groups of a group bound: consecutive elements with the same local variables and bound parameters */
     s->group_head = (unsigned char*)calloc(nfar ? nfar : 1, 1);
-    if (!s->group_head) ok = 0;
-    for (int ia = 0; ia < m->narrays && s->group_head; ++ia) {
+    s->group_len = (int*)calloc(nfar ? nfar : 1, sizeof(int));
+    if (!s->group_head || !s->group_len) ok = 0;
+    for (int ia = 0; ia < m->narrays && s->group_head && s->group_len; ++ia) {
       const ftcas_array* a = &m->arrays[ia];
       const ftcas_kernel* kk = &m->kernels[a->kernel];
       if (s->far_off[ia] < 0 || !kk->bound) continue;
@@ -1091,6 +1121,13 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
           same = a->params[(size_t)e * a->np + p] == a->params[(size_t)(e - 1) * a->np + p];
         }
         s->group_head[s->far_off[ia] + e] = !same;
+      }
+      for (int e = a->count - 1, len = 0; e >= 0; --e) {   /* each group's length at its first element */
+        ++len;
+        if (s->group_head[s->far_off[ia] + e]) {
+          s->group_len[s->far_off[ia] + e] = len;
+          len = 0;
+        }
       }
     }
   }
