@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,6 +41,7 @@ struct ftcas_instance {
   double* lane_res[2 * FTCAS_LANES];
   unsigned char* far;                 /* per element of screened arrays: out of reach for this step */
   unsigned char* far_prev;            /* ... and for the step before: such elements need no mode update */
+  unsigned char* by_mode;             /* ... a mode of it says active (active_by_mode): kept with the modes */
   int* near;                          /* per screened array, from far_off: the elements not far, in order ... */
   int* near_count;                    /* ... and how many (per array): the iterations visit these alone */
   double* act_last;                   /* per element of screened arrays: its activity when last looked at */
@@ -135,7 +137,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->by_mode); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_cyc); free(s->sym_cyc_ptr); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
@@ -215,6 +217,13 @@ static inline void gather(ftcas_instance* s, const ftcas_array* a, int e, const 
  * needs no activity check: 1 */
 static int active_by_mode(const ftcas_kernel* k, const ftcas_array* a, const double* modes, int e) {
   return k->active_mode >= 0 && modes && modes[a->mode_off + (size_t)e * a->nmode + k->active_mode] > 0.5;
+}
+
+/* by_mode of element e of array ia from its modes (where it is screened) */
+static inline void by_mode_refresh(ftcas_instance* s, int ia, int e) {
+  const ftcas_array* a = &s->m->arrays[ia];
+  if (s->far_off[ia] >= 0)
+    s->by_mode[s->far_off[ia] + e] = (unsigned char)active_by_mode(&s->m->kernels[a->kernel], a, s->modes, e);
 }
 
 /* gather of the unknowns alone, for kernels that read no rates (velocities, accelerations: left as they are) */
@@ -602,6 +611,10 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
   double* act_last = s->act_last + s->far_off[ia];
   const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
   const int* group_len = heads ? s->group_len + s->far_off[ia] : NULL;
+  /* where a mode says active: the bytes kept with the instance's modes (a loop over far groups reads them instead
+   * of a mode a cache line apart per element), else from the modes given */
+  const unsigned char* on = modes == s->modes ? s->by_mode + s->far_off[ia] : NULL;
+#define FTCAS_BY_MODE(e) (on ? on[e] : active_by_mode(k, a, modes, e))
   /* the elements waiting for their group's bound, in runs [from, to) of one group (a whole group of far elements
    * at once: most of a tread's segments and a side wall's nodes at the step's end) */
   int *pending_from = s->scr_pending, *pending_to = s->scr_pending_to, *pending_group = s->scr_pending_group;
@@ -622,7 +635,7 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
   if (!heads) {
     for (int e = 0; e < a->count; ++e) {
       if (!mark && !far[e]) continue;
-      if (active_by_mode(k, a, modes, e)) FTCAS_SETTLE(e, 1.0);
+      if (FTCAS_BY_MODE(e)) FTCAS_SETTLE(e, 1.0);
       else checks[nchecks++] = e;
     }
   }
@@ -631,7 +644,9 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
     int visited = 0, by_mode = 0;
     for (int e = e0; e < e1; ++e) visited += mark || far[e];
     if (!visited) continue;
-    if (visited == e1 - e0)
+    if (visited == e1 - e0 && on)
+      for (int e = e0; e < e1; ++e) by_mode |= on[e];
+    else if (visited == e1 - e0)
       for (int e = e0; e < e1 && !by_mode; ++e) by_mode = active_by_mode(k, a, modes, e);
     if (visited == e1 - e0 && !by_mode) {   /* the whole group waits for its bound */
       pending_from[npending] = e0;
@@ -643,7 +658,7 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
     int group = -1;                   /* its bound: asked for at its first element that needs it */
     for (int e = e0; e < e1; ++e) {
       if (!mark && !far[e]) continue;
-      if (active_by_mode(k, a, modes, e)) {
+      if (FTCAS_BY_MODE(e)) {
         FTCAS_SETTLE(e, 1.0);
         continue;
       }
@@ -667,6 +682,7 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
   if (!st) st = eval_list(s, a, K_ACTIVE, checks, nchecks, x, v, acc, modes, t, c, s->scr_act);
   for (int j = 0; j < nchecks && !st; ++j) FTCAS_SETTLE(checks[j], s->scr_act[j]);
 #undef FTCAS_SETTLE
+#undef FTCAS_BY_MODE
   *counted += count;
   return st;
 }
@@ -1089,6 +1105,8 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     }
     s->far = (unsigned char*)calloc(nfar ? nfar : 1, 1);
     s->far_prev = (unsigned char*)calloc(nfar ? nfar : 1, 1);
+    s->by_mode = (unsigned char*)calloc(nfar ? nfar : 1, 1);   /* the modes start at 0: none */
+    if (!s->by_mode) ok = 0;
     s->near = (int*)calloc(nfar ? nfar : 1, sizeof(int));
     s->near_count = (int*)calloc(m->narrays ? m->narrays : 1, sizeof(int));
     if (!s->near || !s->near_count) ok = 0;
@@ -1279,6 +1297,8 @@ int ftcas_set_state(ftcas_instance* s, double t, const double* x, const double* 
   if (x) memcpy(s->x, x, sizeof(double) * m->nx);
   if (v) memcpy(s->v, v, sizeof(double) * m->nq);
   if (modes) memcpy(s->modes, modes, sizeof(double) * m->nmode);
+  for (int ia = 0; modes && ia < m->narrays; ++ia)
+    for (int e = 0; e < m->arrays[ia].count && s->far_off[ia] >= 0; ++e) by_mode_refresh(s, ia, e);
   if (u) memcpy(s->u, u, sizeof(double) * m->nu);
   return FTCAS_OK;
 }
@@ -1597,6 +1617,7 @@ static void take_modes(ftcas_instance* s, const ftcas_array* a, int e, const dou
     if (me[k] != y[k]) s->stats.mode_changes++;
     me[k] = y[k];
   }
+  by_mode_refresh(s, (int)(a - s->m->arrays), e);
 }
 
 /* the updates of the n <= FTCAS_LANES elements e[0 .. n) of array a by its four-lane function: every lane reads
@@ -1624,6 +1645,15 @@ static int update_modes_(ftcas_instance* s, double h, int skip_far) {
     gather_cache gc = {-1, -1};
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
+      if (off >= 0 && !(e & 7) && e + 8 <= a->count) {   /* eight far elements at once (a tread's far segments) */
+        uint64_t f, p;
+        memcpy(&f, s->far + off + e, 8);
+        memcpy(&p, s->far_prev + off + e, 8);
+        if ((f & p) == 0x0101010101010101ULL) {
+          e += 7;
+          continue;
+        }
+      }
       if (off >= 0 && s->far[off + e] && s->far_prev[off + e]) continue;
       if (lanes) {
         pending[npending++] = e;

@@ -7,9 +7,9 @@ time and coefficients (arguments 6, 8, 9) are every lane's, read from lane 0's. 
 operation is IEEE double arithmetic lane by lane; the inline series of atan2, sin and cos, sqrt (correctly
 rounded in either form), fabs, sign, fmax and fmin run four lanes at once; the other functions (pow, exp,
 floor, ...) are called lane by lane, or once where all four lanes hold the same arguments, so each lane
-computes the bits the scalar function does: the
-step driver may take either (``ftcas_kernel.residual4``, ``update4``, ``output4``, ``active4``, ``bound4``, 0 where a function has a
-line this rewrite does not know). Compilers without GCC's vector extensions leave the table's entries 0.
+computes the bits the scalar function does: the step driver may take either (``ftcas_kernel.residual4``,
+``update4``, ``output4``, ``active4``, ``bound4``, 0 where a function has a line this rewrite does not know).
+Compilers without GCC's vector extensions leave the table's entries 0.
 """
 from __future__ import annotations
 
