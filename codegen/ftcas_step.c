@@ -60,6 +60,7 @@ struct ftcas_instance {
   unsigned char* gout_want;           /* per global output: computed by ftcas_outputs (ftcas_select_outputs) */
   unsigned char* array_needed;        /* per array: some element output of it enters a wanted global output */
   unsigned char* grounded;            /* per array: some element has a local variable fixed at zero (xmap < 0) */
+  int *y_members_ptr, *y_members;     /* per fused array, from y_members_ptr: the arrays whose outputs it gives */
   unsigned char* gout_arrays;         /* ngout x narrays: global output k sums outputs of array ia */
   double newton_tol, newton_rtol;     /* this instance's convergence test (the model's unless set) */
   double lu_h;                        /* step size the factors in lu belong to; 0: none a step may start from */
@@ -137,7 +138,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->by_mode); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->by_mode); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->y_members_ptr); free(s->y_members); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_cyc); free(s->sym_cyc_ptr); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
@@ -1188,6 +1189,17 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     }
   s->gout_want = (unsigned char*)calloc(m->ngout ? m->ngout : 1, 1);
   s->array_needed = (unsigned char*)calloc(m->narrays ? m->narrays : 1, 1);
+  s->y_members_ptr = (int*)calloc((size_t)m->narrays + 1, sizeof(int));
+  s->y_members = (int*)calloc(m->narrays ? m->narrays : 1, sizeof(int));
+  if (!s->y_members_ptr || !s->y_members) ok = 0;
+  for (int ia = 0, n = 0; ia < m->narrays && s->y_members_ptr && s->y_members; ++ia) {
+    for (int ib = 0, j = 0; ib < m->narrays && m->arrays[ia].role == 2 && j < m->arrays[ia].ny; ++ib)
+      if (m->arrays[ib].y_from == ia) {
+        s->y_members[n++] = ib;
+        j += m->arrays[ib].ny;
+      }
+    s->y_members_ptr[ia + 1] = n;
+  }
   s->grounded = (unsigned char*)calloc(m->narrays ? m->narrays : 1, 1);
   if (!s->grounded) ok = 0;
   for (int ia = 0; ia < m->narrays && s->grounded; ++ia) {
@@ -1902,17 +1914,20 @@ int ftcas_update_modes(ftcas_instance* s, double h) {
 
 /* element e's outputs out into the per-element outputs yy (a fused array's: its members', y_from, one after the
  * other in array order) */
-static void store_outputs(const ftcas_model* m, int ia, int e, const double* out, double* yy) {
+static void store_outputs(const ftcas_instance* s, int ia, int e, const double* out, double* yy) {
+  const ftcas_model* m = s->m;
   const ftcas_array* a = &m->arrays[ia];
   if (a->role != 2) {
     memcpy(yy + a->y_off + (size_t)e * a->ny, out, sizeof(double) * a->ny);
     return;
   }
-  for (int ib = 0, j = 0; ib < m->narrays && j < a->ny; ++ib) {
-    const ftcas_array* b = &m->arrays[ib];
-    if (b->y_from != ia) continue;
-    memcpy(yy + b->y_off + (size_t)e * b->ny, out + j, sizeof(double) * b->ny);
-    j += b->ny;
+  /* a fused array's outputs, member by member (y_members: those whose outputs it gives, in order), copied here:
+   * a call of memcpy for a member's few values cost as much as the copy */
+  for (int k = s->y_members_ptr[ia]; k < s->y_members_ptr[ia + 1]; ++k) {
+    const ftcas_array* b = &m->arrays[s->y_members[k]];
+    double* to = yy + b->y_off + (size_t)e * b->ny;
+    for (int j = 0; j < b->ny; ++j) to[j] = out[j];
+    out += b->ny;
   }
 }
 
@@ -1924,7 +1939,7 @@ static int output_lanes(ftcas_instance* s, int ia, int* e, int n, double* yy) {
   if (lanes_eval(s, a, k->output4, e, n, k->rates_read, s->x, s->v, s->acc, s->modes, &s->t, NULL, s->lane_y,
                  s->lane_ystride))
     return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d..%d]", a->name, e[0], e[n - 1]);
-  for (int l = 0; yy && l < n; ++l) store_outputs(s->m, ia, e[l], s->lane_y + (size_t)l * s->lane_ystride, yy);
+  for (int l = 0; yy && l < n; ++l) store_outputs(s, ia, e[l], s->lane_y + (size_t)l * s->lane_ystride, yy);
   return FTCAS_OK;
 }
 
@@ -1983,7 +1998,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
       gather_cached(s, a, e, s->x, s->v, s->acc, &gc);
       if (call(s, a, e, K_OUTPUT, s->modes, s->t, NULL, s->yloc, NULL))
         return fail(s, FTCAS_ERR_KERNEL, "output kernel failed on %s[%d]", a->name, e);
-      if (yy) store_outputs(m, ia, e, s->yloc, yy);
+      if (yy) store_outputs(s, ia, e, s->yloc, yy);
     }
     if (npending) {
       const int st = output_lanes(s, ia, pending, npending, yy);
