@@ -1964,7 +1964,22 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     const int lanes = kk->output4 != 0;
     int pending[FTCAS_LANES], npending = 0;
     gather_inputs(s, a, s->u);
+    const unsigned char* on = s->by_mode + (s->far_off[ia] >= 0 ? s->far_off[ia] : 0);
     for (int e = 0; e < a->count; ++e) {
+      /* eight elements at once that the step's end found out of action, not active by a mode, their zeros
+       * written: nothing to do (a misuse contact's points, most of the time) */
+      if (final_act && !(e & 7) && e + 8 <= a->count) {
+        uint64_t far8, zero8, mode8;
+        memcpy(&far8, hint + e, 8);
+        memcpy(&zero8, zeroed + e, 8);
+        memcpy(&mode8, on + e, 8);
+        int out = far8 == 0x0101010101010101ULL && zero8 == 0x0101010101010101ULL && mode8 == 0;
+        for (int j = 0; j < 8 && out; ++j) out = !(final_act[e + j] > 0.0);
+        if (out) {
+          e += 7;
+          continue;
+        }
+      }
       if (heads && heads[e]) gb.valid = 0;
       if (hint && hint[e]) {
         double act;
