@@ -220,6 +220,21 @@ static int active_by_mode(const ftcas_kernel* k, const ftcas_array* a, const dou
   return k->active_mode >= 0 && modes && modes[a->mode_off + (size_t)e * a->nmode + k->active_mode] > 0.5;
 }
 
+/* 1 where the eight flags p[0 .. 8) (0 or 1 each: far, far_prev, y_zeroed) are all set: a loop over a
+ * screened array's elements passes over them at once */
+static inline int eight_set(const unsigned char* p) {
+  uint64_t v;
+  memcpy(&v, p, 8);
+  return v == 0x0101010101010101ULL;
+}
+
+/* ... and where none is (by_mode) */
+static inline int eight_clear(const unsigned char* p) {
+  uint64_t v;
+  memcpy(&v, p, 8);
+  return v == 0;
+}
+
 /* by_mode of element e of array ia from its modes (where it is screened) */
 static inline void by_mode_refresh(ftcas_instance* s, int ia, int e) {
   const ftcas_array* a = &s->m->arrays[ia];
@@ -401,7 +416,7 @@ static int blame_member(ftcas_instance* s, const ftcas_array* fa, int e, const d
 }
 
 /* the four lanes' arguments for elements e[0 .. 3] of array a (a short batch repeats its last element; such a
- * lane's results go unused): each lane's unknowns and the rates the kernel reads, gathered once for lanes of
+ * lane's results go unused): each lane's unknowns and the rates `reads` names, gathered once for lanes of
  * one run of shared unknowns (xrun_of), the inputs from uloc (gather_inputs) */
 static void lanes_gather(ftcas_instance* s, const ftcas_array* a, const int* e, int reads, const double* x,
                          const double* v, const double* acc, const double* modes, const double* t, const double* c) {
@@ -612,10 +627,9 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
   double* act_last = s->act_last + s->far_off[ia];
   const unsigned char* heads = k->bound ? s->group_head + s->far_off[ia] : NULL;
   const int* group_len = heads ? s->group_len + s->far_off[ia] : NULL;
-  /* where a mode says active: the bytes kept with the instance's modes (a loop over far groups reads them instead
-   * of a mode a cache line apart per element), else from the modes given */
-  const unsigned char* on = modes == s->modes ? s->by_mode + s->far_off[ia] : NULL;
-#define FTCAS_BY_MODE(e) (on ? on[e] : active_by_mode(k, a, modes, e))
+  /* where a mode says active: the bytes kept with the instance's modes, which a step screens with (a loop over far
+   * groups reads them instead of a mode a cache line apart per element) */
+  const unsigned char* on = s->by_mode + s->far_off[ia];
   /* the elements waiting for their group's bound, in runs [from, to) of one group (a whole group of far elements
    * at once: most of a tread's segments and a side wall's nodes at the step's end) */
   int *pending_from = s->scr_pending, *pending_to = s->scr_pending_to, *pending_group = s->scr_pending_group;
@@ -636,7 +650,7 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
   if (!heads) {
     for (int e = 0; e < a->count; ++e) {
       if (!mark && !far[e]) continue;
-      if (FTCAS_BY_MODE(e)) FTCAS_SETTLE(e, 1.0);
+      if (on[e]) FTCAS_SETTLE(e, 1.0);
       else checks[nchecks++] = e;
     }
   }
@@ -645,10 +659,8 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
     int visited = 0, by_mode = 0;
     for (int e = e0; e < e1; ++e) visited += mark || far[e];
     if (!visited) continue;
-    if (visited == e1 - e0 && on)
+    if (visited == e1 - e0)
       for (int e = e0; e < e1; ++e) by_mode |= on[e];
-    else if (visited == e1 - e0)
-      for (int e = e0; e < e1 && !by_mode; ++e) by_mode = active_by_mode(k, a, modes, e);
     if (visited == e1 - e0 && !by_mode) {   /* the whole group waits for its bound */
       pending_from[npending] = e0;
       pending_to[npending] = e1;
@@ -659,7 +671,7 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
     int group = -1;                   /* its bound: asked for at its first element that needs it */
     for (int e = e0; e < e1; ++e) {
       if (!mark && !far[e]) continue;
-      if (FTCAS_BY_MODE(e)) {
+      if (on[e]) {
         FTCAS_SETTLE(e, 1.0);
         continue;
       }
@@ -683,7 +695,6 @@ static int screen_array(ftcas_instance* s, int ia, int mark, const double* x, co
   if (!st) st = eval_list(s, a, K_ACTIVE, checks, nchecks, x, v, acc, modes, t, c, s->scr_act);
   for (int j = 0; j < nchecks && !st; ++j) FTCAS_SETTLE(checks[j], s->scr_act[j]);
 #undef FTCAS_SETTLE
-#undef FTCAS_BY_MODE
   *counted += count;
   return st;
 }
@@ -1657,14 +1668,11 @@ static int update_modes_(ftcas_instance* s, double h, int skip_far) {
     gather_cache gc = {-1, -1};
     gather_inputs(s, a, s->u);
     for (int e = 0; e < a->count; ++e) {
-      if (off >= 0 && !(e & 7) && e + 8 <= a->count) {   /* eight far elements at once (a tread's far segments) */
-        uint64_t f, p;
-        memcpy(&f, s->far + off + e, 8);
-        memcpy(&p, s->far_prev + off + e, 8);
-        if ((f & p) == 0x0101010101010101ULL) {
-          e += 7;
-          continue;
-        }
+      /* eight far elements at once (a tread's far segments) */
+      if (off >= 0 && !(e & 7) && e + 8 <= a->count && eight_set(s->far + off + e) &&
+          eight_set(s->far_prev + off + e)) {
+        e += 7;
+        continue;
       }
       if (off >= 0 && s->far[off + e] && s->far_prev[off + e]) continue;
       if (lanes) {
@@ -1964,16 +1972,12 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     const int lanes = kk->output4 != 0;
     int pending[FTCAS_LANES], npending = 0;
     gather_inputs(s, a, s->u);
-    const unsigned char* on = s->by_mode + (s->far_off[ia] >= 0 ? s->far_off[ia] : 0);
+    const unsigned char* on = hint ? s->by_mode + s->far_off[ia] : NULL;   /* active by a mode */
     for (int e = 0; e < a->count; ++e) {
       /* eight elements at once that the step's end found out of action, not active by a mode, their zeros
        * written: nothing to do (a misuse contact's points, most of the time) */
       if (final_act && !(e & 7) && e + 8 <= a->count) {
-        uint64_t far8, zero8, mode8;
-        memcpy(&far8, hint + e, 8);
-        memcpy(&zero8, zeroed + e, 8);
-        memcpy(&mode8, on + e, 8);
-        int out = far8 == 0x0101010101010101ULL && zero8 == 0x0101010101010101ULL && mode8 == 0;
+        int out = eight_set(hint + e) && eight_set(zeroed + e) && eight_clear(on + e);
         for (int j = 0; j < 8 && out; ++j) out = !(final_act[e + j] > 0.0);
         if (out) {
           e += 7;
@@ -1984,7 +1988,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
       if (hint && hint[e]) {
         double act;
         if (final_act) {              /* looked at where the step ended */
-          act = active_by_mode(kk, a, s->modes, e) ? 1.0 : final_act[e];
+          act = on[e] ? 1.0 : final_act[e];
         } else {
           const int st = screened_activity(s, a, kk, e, heads ? &gb : NULL, s->x, s->v, s->acc, s->modes, s->t,
                                            NULL, &act, &gc);

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from ftcas.generators.c_kernels import _inline_math, library_sources
-from ftcas.generators.c_lanes import lane_block, lane_function
+from ftcas.generators.c_lanes import FUNCTIONS as LANE_FUNCTIONS, lane_block, lane_function
 from ftcas.rigs.benchmark import HUB_WRENCH, Rolling, prepare
 from ftcas.runtime.build import build_shared
 from ftcas.runtime.native import CompiledModel, Instance, KernelStruct
@@ -144,8 +144,7 @@ def _lane_entries(model: CompiledModel) -> dict[str, tuple[bool, ...]]:
     lib = model.lib
     lib.ftcas_generated_kernels.restype = ctypes.POINTER(KernelStruct)
     table = lib.ftcas_generated_kernels(ctypes.byref(n))
-    return {table[i].name.decode() + f"#{i}": tuple(bool(getattr(table[i], f)) for f in
-                                                    ("residual4", "update4", "output4", "active4", "bound4"))
+    return {table[i].name.decode() + f"#{i}": tuple(bool(getattr(table[i], f + "4")) for f in LANE_FUNCTIONS)
             for i in range(n.value)}
 
 
@@ -153,8 +152,8 @@ def test_a_tire_rolls_to_the_same_bits_four_elements_at_a_time():
     """The rt set rolling over the cleat (blocks touching down and lifting off, the side walls' sliders sticking
     and sliding) with the four-lane residuals, mode updates, outputs, and activity checks and group bounds at
     the steps' ends (the elements screened out of them: tread segments, side-wall nodes, rim flanges) and with
-    the scalar functions alone (the library built with FTCAS_NO_LANES): the same hub wrench bits every step, the same
-    state, per-element outputs and counts at the end."""
+    the scalar functions alone (the library built with FTCAS_NO_LANES): the same hub wrench bits every step, the
+    same state, per-element outputs and counts at the end."""
     case = prepare(PASSENGER, "rt", segments=60, shapes=3, blocks=15, strips=5, h=2.5e-4, duration=0.4)
     flat = case.tire.flat
     built = build_shared(library_sources(flat), f"ftcas_{flat.name}_scalar", extra_flags=("-DFTCAS_NO_LANES",),

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import SimulationError
 from ..modeling.flat import FlatModel
+from ..generators.c_lanes import FUNCTIONS as LANE_FUNCTIONS
 from .build import build_shared
 
 ABI_VERSION = 14
@@ -40,7 +41,7 @@ class KernelStruct(C.Structure):
                                                     ("bound_params", _i), ("rows_jac", _fn), ("rows_jac_work", _fn),
                                                     ("nrows_jac", C.c_int), ("rows_jac_entries", _i),
                                                     ("active_reads_modes", C.c_int)] + \
-        [(n, _fn) for n in ("residual4", "update4", "output4", "active4", "bound4")]
+        [(f + "4", _fn) for f in LANE_FUNCTIONS]     # the table's four-lane entries, in the generator's order
 
 
 class ArrayStruct(C.Structure):
