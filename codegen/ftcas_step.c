@@ -53,6 +53,8 @@ struct ftcas_instance {
   double *scr_bound, *scr_act;
   int* xrun_off;                      /* per array: offset into xrun, -1 when no element shares its predecessor's unknowns */
   int* xrun;                          /* ... per element: the first element of its run of elements with the same unknowns */
+  int* direct_off;                    /* per array: offset into direct, -1 when no element reads in place */
+  unsigned char* direct;              /* ... per element: bits 1, 2, 4 where its q, z, w part lies in one piece in x */
   int act_valid;                      /* act_last is of the state the last accepted step ended at */
   int act_final;                      /* ... and exactly so for the far elements (far_prev): see step_once */
   int* far_off;                       /* per array: offset into far, -1 when not screened */
@@ -138,7 +140,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->by_mode); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->xrun_off); free(s->xrun); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->y_members_ptr); free(s->y_members); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->by_mode); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->xrun_off); free(s->xrun); free(s->direct_off); free(s->direct); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->y_members_ptr); free(s->y_members); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_cyc); free(s->sym_cyc_ptr); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
@@ -364,10 +366,22 @@ static int add_element(ftcas_instance* s, const ftcas_array* a, int e, double t,
                        double* jac) {
   const int nx = a->nq + a->nz + a->nw;
   const int* xm = a->xmap + (size_t)e * nx;
-  const int grounded = s->grounded[a - s->m->arrays];
+  const int ia = (int)(a - s->m->arrays);
+  const int grounded = s->grounded[ia];
   /* x * 0 is NaN exactly for Inf / NaN: one test per element instead of a branch per entry */
   double nonfinite = 0.0;
-  if (grounded) {
+  if (s->direct_off[ia] >= 0 && (s->direct[s->direct_off[ia] + e] & 1)) {
+    /* the dofs' rows in one piece (the same sums: one addition to each row an element) */
+    double* rq = r + (a->nq ? xm[0] : 0);
+    for (int j = 0; j < a->nq; ++j) {
+      nonfinite += rl[j] * 0.0;
+      rq[j] += rl[j];
+    }
+    for (int j = a->nq; j < nx; ++j) {
+      nonfinite += rl[j] * 0.0;
+      r[xm[j]] += rl[j];
+    }
+  } else if (grounded) {
     for (int j = 0; j < nx; ++j) {
       nonfinite += rl[j] * 0.0;
       if (xm[j] >= 0) r[xm[j]] += rl[j];
@@ -416,30 +430,50 @@ static int blame_member(ftcas_instance* s, const ftcas_array* fa, int e, const d
 }
 
 /* the four lanes' arguments for elements e[0 .. 3] of array a (a short batch repeats its last element; such a
- * lane's results go unused): each lane's unknowns and the rates `reads` names, gathered once for lanes of
- * one run of shared unknowns (xrun_of), the inputs from uloc (gather_inputs) */
+ * lane's results go unused): each lane's unknowns and the rates `reads` names, read where they lie for an
+ * element whose parts lie in one piece each (direct), else gathered, once for lanes of one run of shared
+ * unknowns (xrun_of); the inputs from uloc (gather_inputs) */
 static void lanes_gather(ftcas_instance* s, const ftcas_array* a, const int* e, int reads, const double* x,
                          const double* v, const double* acc, const double* modes, const double* t, const double* c) {
   const int nx = a->nq + a->nz + a->nw, mx = s->lane_stride;
-  const int grounded = s->grounded[a - s->m->arrays];
+  const int ia = (int)(a - s->m->arrays);
+  const int grounded = s->grounded[ia];
+  const unsigned char* direct = s->direct_off[ia] >= 0 ? s->direct + s->direct_off[ia] : NULL;
   const double** arg = s->lane_arg;
-  int from = 0, run_from = -1;
+  int from = -1, run_from = -1;
   for (int l = 0; l < FTCAS_LANES; ++l) {
-    const int run = xrun_of(s, a, e[l]);
-    if (l == 0 || (e[l] != e[from] && (run < 0 || run != run_from))) {
-      const int* xm = a->xmap + (size_t)e[l] * nx;
-      from = l;
-      run_from = run;
-      gather_values(grounded, xm, nx, x, s->lane_x + (size_t)l * mx);
-      if (reads & 1) gather_values(grounded, xm, a->nq, v, s->lane_v + (size_t)l * mx);
-      if (reads & 2) gather_values(grounded, xm, a->nq, acc, s->lane_a + (size_t)l * mx);
+    const int* xm = a->xmap + (size_t)e[l] * nx;
+    const int in_place = direct ? direct[e[l]] : 0;
+    if (in_place & 1) {               /* the dofs and their rates read where they lie: no copy (the same values) */
+      const int q = a->nq ? xm[0] : 0;
+      arg[l] = x + q;
+      arg[FTCAS_LANES + l] = reads & 1 ? v + q : s->lane_v;
+      arg[2 * FTCAS_LANES + l] = reads & 2 ? acc + q : s->lane_a;
+      if (in_place == 7) {
+        arg[3 * FTCAS_LANES + l] = a->nz ? x + xm[a->nq] : x;
+        arg[4 * FTCAS_LANES + l] = a->nw ? x + xm[a->nq + a->nz] : x;
+      } else {                        /* the states and algebraic unknowns (a few: a node's Maxwell arms) copied */
+        double* xl = s->lane_x + (size_t)l * mx;
+        gather_values(grounded, xm + a->nq, a->nz + a->nw, x, xl + a->nq);
+        arg[3 * FTCAS_LANES + l] = xl + a->nq;
+        arg[4 * FTCAS_LANES + l] = xl + a->nq + a->nz;
+      }
+    } else {
+      const int run = xrun_of(s, a, e[l]);
+      if (from < 0 || (e[l] != e[from] && (run < 0 || run != run_from))) {
+        from = l;
+        run_from = run;
+        gather_values(grounded, xm, nx, x, s->lane_x + (size_t)l * mx);
+        if (reads & 1) gather_values(grounded, xm, a->nq, v, s->lane_v + (size_t)l * mx);
+        if (reads & 2) gather_values(grounded, xm, a->nq, acc, s->lane_a + (size_t)l * mx);
+      }
+      const double* xl = s->lane_x + (size_t)from * mx;
+      arg[l] = xl;
+      arg[FTCAS_LANES + l] = s->lane_v + (size_t)from * mx;
+      arg[2 * FTCAS_LANES + l] = s->lane_a + (size_t)from * mx;
+      arg[3 * FTCAS_LANES + l] = xl + a->nq;
+      arg[4 * FTCAS_LANES + l] = xl + a->nq + a->nz;
     }
-    const double* xl = s->lane_x + (size_t)from * mx;
-    arg[l] = xl;
-    arg[FTCAS_LANES + l] = s->lane_v + (size_t)from * mx;
-    arg[2 * FTCAS_LANES + l] = s->lane_a + (size_t)from * mx;
-    arg[3 * FTCAS_LANES + l] = xl + a->nq;
-    arg[4 * FTCAS_LANES + l] = xl + a->nq + a->nz;
     arg[5 * FTCAS_LANES + l] = modes ? modes + a->mode_off + (size_t)e[l] * a->nmode : NULL;
     arg[6 * FTCAS_LANES + l] = s->uloc;
     arg[7 * FTCAS_LANES + l] = a->params + (size_t)e[l] * a->np;
@@ -1180,6 +1214,37 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
       for (int e = 0; e < a->count; ++e) s->xrun[off + e] = same_unknowns_as_previous(a, e) ? s->xrun[off + e - 1] : e;
     }
     if (!s->xrun_off || !s->xrun) ok = 0;
+  }
+  /* elements whose four-lane functions read their unknowns and rates where they lie (lanes_gather): the q, z
+   * and w parts of their local variables each consecutive in x, none fixed at zero (a belt node's with its
+   * neighbours', a tread block's segment: all but the ring's seam) */
+  s->direct_off = (int*)calloc(m->narrays ? m->narrays : 1, sizeof(int));
+  {
+    size_t ndirect = 0;
+    for (int ia = 0; ia < m->narrays && s->direct_off; ++ia) {
+      const ftcas_kernel* kk = &m->kernels[m->arrays[ia].kernel];
+      const int any = kk->residual4 || kk->active4 || kk->bound4 || kk->update4 || kk->output4;
+      s->direct_off[ia] = any && m->arrays[ia].nq + m->arrays[ia].nz + m->arrays[ia].nw > 0 ? (int)ndirect : -1;
+      if (s->direct_off[ia] >= 0) ndirect += (size_t)m->arrays[ia].count;
+    }
+    s->direct = (unsigned char*)calloc(ndirect ? ndirect : 1, 1);
+    for (int ia = 0; ia < m->narrays && s->direct_off && s->direct; ++ia) {
+      const ftcas_array* a = &m->arrays[ia];
+      if (s->direct_off[ia] < 0) continue;
+      const int nx = a->nq + a->nz + a->nw;
+      const int from[3] = {0, a->nq, a->nq + a->nz}, to[3] = {a->nq, a->nq + a->nz, nx};
+      for (int e = 0; e < a->count; ++e) {
+        const int* xm = a->xmap + (size_t)e * nx;
+        int in_place = 0;
+        for (int part = 0; part < 3; ++part) {
+          int piece = 1;
+          for (int j = from[part]; j < to[part]; ++j) piece &= xm[j] >= 0 && xm[j] == xm[from[part]] + (j - from[part]);
+          in_place |= piece << part;
+        }
+        s->direct[s->direct_off[ia] + e] = (unsigned char)in_place;
+      }
+    }
+    if (!s->direct_off || !s->direct) ok = 0;
   }
   /* arrays whose inactive elements add nothing to the global outputs: with only those recorded, the
    * output kernel is skipped where the (cheaper) activity check says inactive */

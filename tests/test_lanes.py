@@ -166,6 +166,12 @@ def test_a_tire_rolls_to_the_same_bits_four_elements_at_a_time():
     assert tread == [(True,) * 5] and fused and all(f[0] and f[2] for f in fused)
     walls = [v for k, v in lanes.items() if k.startswith("SidewallContact")]
     assert len(walls) == 2 and all(w[3] and w[4] for w in walls)
+    # the lanes read a node's and its neighbours' dofs where they lie (no copy) at all but the ring's seam, and
+    # a tread block's segment everywhere: the rolls below run those pointers and the seam's gathers side by side
+    for lay in [*flat.fused, next(lay for lay in flat.arrays if lay.name == "tread")]:
+        dofs = lay.xmap[:, :lay.kernel.nq].astype(int)
+        in_one_piece = np.all(np.diff(dofs, axis=1) == 1, axis=1)
+        assert 1.0 - 2.0 / 60 <= in_one_piece.mean() < 1.0, lay.name
     scalar = Rolling("scalar", case.tire, Instance(scalar_model), case.pressed, case.inputs, case.h)
     res_lanes, _, st_lanes = case.roll(1e-5)
     res_scalar, _, st_scalar = scalar.roll(1e-5)

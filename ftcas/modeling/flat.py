@@ -671,8 +671,11 @@ def _fused_arrays(layouts: list[ArrayLayout], var_kinds: list[str], input_names:
         if len(members) < 2:
             continue
         used.update(i for i, _ in members)
-        # the fused kernel's unknowns ordered [q; z; w], as every kernel's
-        order = sorted(range(len(union)), key=lambda i: _KIND_ORDER[var_kinds[int(union[i][0])]])
+        # the fused kernel's unknowns ordered [q; z; w], as every kernel's, and each kind's in the order they lie
+        # in at a middle element: there a belt node's part reads its neighbours' and its own dofs in one piece,
+        # in place (the compiled step's four-lane gathers), at all but the ring's seam
+        mid = lay0.count // 2
+        order = sorted(range(len(union)), key=lambda i: (_KIND_ORDER[var_kinds[int(union[i][0])]], int(union[i][mid])))
         slot_of = {old: new for new, old in enumerate(order)}
         nq, nz = (sum(var_kinds[int(union[i][0])] == kind for i in order) for kind in ("dof", "state"))
         nw = len(order) - nq - nz
