@@ -51,6 +51,8 @@ struct ftcas_instance {
   /* screen_array's lists, sized for the largest screened array (and FTCAS_LANES - 1 more results) */
   int *scr_pending, *scr_pending_to, *scr_pending_group, *scr_bound_at, *scr_checks;
   double *scr_bound, *scr_act;
+  int* iter_checks;                   /* assemble's activity checks, sized for the largest array with them ... */
+  double* iter_act;                   /* ... and their results (FTCAS_LANES - 1 more) */
   int* xrun_off;                      /* per array: offset into xrun, -1 when no element shares its predecessor's unknowns */
   int* xrun;                          /* ... per element: the first element of its run of elements with the same unknowns */
   int* direct_off;                    /* per array: offset into direct, -1 when no element reads in place */
@@ -140,7 +142,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->by_mode); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->xrun_off); free(s->xrun); free(s->direct_off); free(s->direct); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->y_members_ptr); free(s->y_members); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->by_mode); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->iter_checks); free(s->iter_act); free(s->xrun_off); free(s->xrun); free(s->direct_off); free(s->direct); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->y_members_ptr); free(s->y_members); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_cyc); free(s->sym_cyc_ptr); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
@@ -544,6 +546,10 @@ static int assemble_all(ftcas_instance* s, const ftcas_array* a, const ftcas_ker
   return FTCAS_OK;
 }
 
+static int eval_list(ftcas_instance* s, const ftcas_array* a, int which, const int* list, int n, const double* x,
+                     const double* v, const double* acc, const double* modes, double t, const double* c,
+                     double* out);
+
 /* r = sum of element residuals at (x, v, acc, u, t); jac (if not NULL) += element Jacobians with c */
 static int assemble(ftcas_instance* s, const double* x, const double* v, const double* acc, const double* u,
                     const double* modes, double t, const double* c, double* r, double* jac) {
@@ -575,14 +581,21 @@ static int assemble(ftcas_instance* s, const double* x, const double* v, const d
     const int lanes = !jac && k->residual4;
     int pending[FTCAS_LANES], npending = 0;
     gather_inputs(s, a, u);
+    /* the activity checks first, a list at a time (four at a time where the kernel has the lanes): the elements
+     * a mode does not say active */
+    int nchecks = 0;
     for (int j_visit = 0; j_visit < visits; ++j_visit) {
       const int e = near ? near[j_visit] : j_visit;
+      if (!active_by_mode(k, a, modes, e)) s->iter_checks[nchecks++] = e;
+    }
+    if (nchecks) {
+      const int st = eval_list(s, a, K_ACTIVE, s->iter_checks, nchecks, x, v, acc, modes, t, c, s->iter_act);
+      if (st) return st;
+    }
+    for (int j_visit = 0, j_check = 0; j_visit < visits; ++j_visit) {
+      const int e = near ? near[j_visit] : j_visit;
       double act = 1.0;
-      if (!active_by_mode(k, a, modes, e)) {
-        gather_cached(s, a, e, x, v, acc, &gc);
-        if (call(s, a, e, K_ACTIVE, modes, t, c, &act, NULL))
-          return fail(s, FTCAS_ERR_KERNEL, "activity check failed on element %s[%d]", a->name, e);
-      }
+      if (j_check < nchecks && s->iter_checks[j_check] == e) act = s->iter_act[j_check++];
       if (act_last) act_last[e] = act;
       if (!(act > 0.0)) {             /* contributes exactly nothing */
         if (near && act < drop) s->far[s->far_off[ia] + e] = 1;
@@ -1168,6 +1181,13 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     if (!s->scr_pending || !s->scr_pending_to || !s->scr_pending_group || !s->scr_bound_at || !s->scr_checks) ok = 0;
     s->scr_bound = dalloc(largest + FTCAS_LANES, &ok);
     s->scr_act = dalloc(largest + FTCAS_LANES, &ok);
+    size_t checked = 0;               /* the largest array with activity checks, screened or not */
+    for (int ia = 0; ia < m->narrays; ++ia)
+      if (m->kernels[m->arrays[ia].kernel].active && (size_t)m->arrays[ia].count > checked)
+        checked = (size_t)m->arrays[ia].count;
+    s->iter_checks = (int*)calloc(checked + 1, sizeof(int));
+    if (!s->iter_checks) ok = 0;
+    s->iter_act = dalloc(checked + FTCAS_LANES, &ok);
     s->y_zeroed = (unsigned char*)calloc(nfar ? nfar : 1, 1);
     if (!s->y_zeroed) ok = 0;
     /* groups of a group bound: consecutive elements with the same local variables and bound parameters */
