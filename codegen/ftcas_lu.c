@@ -126,6 +126,13 @@ void ftcas_lu_solve(const ftcas_lu_pattern* p, const double* lu, double* b, doub
 static const double no_row[FTCAS_LU_MAX_RUN];
 /* the solve's blocks of rows and its tiles of columns */
 #define FTCAS_LU_BLOCK 4
+/* the solve asks for the tiles of the block this many blocks ahead while it works on one: they come from the L2 cache
+ * (from further away at 240 segments, where the step's other data push them out between solves), and the hardware
+ * prefetchers do not follow a part's tiles, which lie between the other part's (rt set: the solve 13.0k -> 12.1k
+ * cycles, its first of a step at 240 segments 87k -> 82k; twentieth session) */
+#ifndef FTCAS_LU_AHEAD
+#define FTCAS_LU_AHEAD 4
+#endif
 
 /* one group's entry of the plan at emit (NULL: count only): the group of the g L entries of row i from
    position q; iwork holds row i's column -> position map. Returns the ints written. */
@@ -515,6 +522,15 @@ static inline FTCAS_ALWAYS_INLINE ftcas_v4 block_part(const double* val, const i
   return V4_SUB(c, V4_ADD(V4_ADD(s0, s1), V4_ADD(s2, s3)));
 }
 
+/* tiles t0 .. t1 into the cache, a line (eight values) at a time */
+static inline FTCAS_ALWAYS_INLINE void tiles_ahead(const double* val, int t0, int t1) {
+#ifdef __GNUC__
+  for (const double* f = val + 16L * t0; f < val + 16L * t1; f += 8) __builtin_prefetch(f, 0, 3);
+#else
+  (void)val; (void)t0; (void)t1;
+#endif
+}
+
 /* the triangle's inverse (four columns) times c */
 static inline FTCAS_ALWAYS_INLINE ftcas_v4 block_inverse(const double* inv, ftcas_v4 c) {
   return V4_ADD(V4_ADD(V4_MUL(V4_LOAD(inv), V4_SPLAT(V4_LANE(c, 0))), V4_MUL(V4_LOAD(inv + 4), V4_SPLAT(V4_LANE(c, 1)))),
@@ -539,11 +555,13 @@ static inline FTCAS_ALWAYS_INLINE void solve_in(const ftcas_lu_pattern* p, const
     for (int q = p->rowptr[i]; q < p->diag[i]; ++q) work[i] -= lu[q] * work[p->colind[q]];
   for (int k = 0; k < nb; ++k) {
     double* x = work + m + K * k;
+    if (k + FTCAS_LU_AHEAD < nb) tiles_ahead(val, blk_ptr[2 * (k + FTCAS_LU_AHEAD)], blk_ptr[2 * (k + FTCAS_LU_AHEAD) + 1]);
     const ftcas_v4 c = block_part(val, tile_col, blk_ptr[2 * k], blk_ptr[2 * k + 1], work, V4_LOAD(x));
     V4_STORE(x, block_inverse(inv + 32L * k, c));
   }
   for (int k = nb - 1; k >= 0; --k) {
     double* x = work + m + K * k;
+    if (k - FTCAS_LU_AHEAD >= 0) tiles_ahead(val, blk_ptr[2 * (k - FTCAS_LU_AHEAD) + 1], blk_ptr[2 * (k - FTCAS_LU_AHEAD) + 2]);
     const ftcas_v4 c = block_part(val, tile_col, blk_ptr[2 * k + 1], blk_ptr[2 * k + 2], work, V4_LOAD(x));
     V4_STORE(x, block_inverse(inv + 32L * k + 16, c));
   }
