@@ -1061,6 +1061,27 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
                         m->arrays[ia].name, m->kernels[m->arrays[ia].kernel].name);
       return NULL;
     }
+  /* the kernels' four-lane functions read the parameters their generation found alike in every element from one
+   * lane: data that differ there (not the data the kernels were generated with) would give other elements' values */
+  for (int ia = 0; ia < m->narrays; ++ia) {
+    const ftcas_array* a = &m->arrays[ia];
+    const ftcas_kernel* k = &m->kernels[a->kernel];
+    for (int j = 0; j < k->nuniform_params; ++j) {
+      const int p = k->uniform_params[j];
+      for (int e = 1; e < a->count && p < a->np; ++e)
+        if (!(a->params[(size_t)e * a->np + p] == a->params[p])) {
+          if (err) snprintf(err, errlen, "model data: parameter %d of array %s differs between elements %d and 0, but "
+                            "kernel %s was generated for data where it is alike; regenerate the model's code", p,
+                            a->name, e, k->name);
+          return NULL;
+        }
+      if (p >= a->np) {
+        if (err) snprintf(err, errlen, "model data: kernel %s reads parameter %d, array %s has %d", k->name, p, a->name,
+                          a->np);
+        return NULL;
+      }
+    }
+  }
   ftcas_instance* s = (ftcas_instance*)calloc(1, sizeof(ftcas_instance));
   if (!s) {
     if (err) snprintf(err, errlen, "out of memory");

@@ -11,6 +11,7 @@ import re
 from collections import Counter
 
 import casadi as ca
+import numpy as np
 
 from ftcas.codegen import SOURCE_DIR, source
 from ftcas.modeling.flat import FlatModel
@@ -30,7 +31,9 @@ def kernel_source(model: FlatModel) -> str:
             cg.add(fn)
     body = _shared_reciprocals(_inline_math(cg.dump()))
     lane_names = [_lane_wrappers(kernel) for kernel in model.c_kernels]
-    lanes, with_lanes = lane_block(body, [w for ws in lane_names for w in ws.values()])
+    uniform = uniform_params(model)
+    lanes, with_lanes = lane_block(body, [w for ws in lane_names for w in ws.values()],
+                                   {w: uniform[i] for i, ws in enumerate(lane_names) for w in ws.values()})
     table = ['', '#include "ftcas_runtime.h"', '', lanes]
     rows = []
     for i, kernel in enumerate(model.c_kernels):
@@ -55,6 +58,11 @@ def kernel_source(model: FlatModel) -> str:
                          f"{{{', '.join(map(str, kernel.rows_jac_entries))}}};")
         x4 = ", ".join(f"FTCAS_X4({lane_names[i][f]}_x4)" if lane_names[i].get(f) in with_lanes else "0"
                        for f in LANE_FUNCTIONS)
+        alike = "0"
+        if uniform[i]:
+            alike = f"ftcas_uniform_params_{i}"
+            table.append(f"static const int {alike}[{len(uniform[i])}] = {{{', '.join(map(str, sorted(uniform[i])))}}};")
+        x4 += f", {len(uniform[i])}, {alike}"
         rows.append("  {\"%s\", %s, %s, %s, %s, %r, %s, %s, %s, %d, %d, %d, %s, %s, %d, %s, %s, %s, %d, %s, %d, %s}" % (
             kernel.name, ", ".join(names), ", ".join(n + "_work" for n in names),
             active or "0", (active + "_work") if active else "0", float(kernel.active_margin),
@@ -71,6 +79,23 @@ def kernel_source(model: FlatModel) -> str:
     table.append("  return ftcas_kernel_table;")
     table.append("}")
     return body + "\n".join(table) + "\n"
+
+
+def uniform_params(model: FlatModel) -> list[frozenset[int]]:
+    """Per kernel of the compiled model: the parameters (of p as the C functions read it, Kernel.c_params) that
+    every element of each array of the kernel has alike; its four-lane functions read those from lane 0's alone,
+    and the step checks the model data for them (ftcas_new)."""
+    sets = []
+    for i, kernel in enumerate(model.c_kernels):
+        same = None
+        for lay in model.c_arrays:
+            if lay.kernel_index != i or lay.count == 0:
+                continue
+            p = kernel.c_params(lay.params)
+            alike = np.all(p == p[:1], axis=0) if p.shape[1] else np.zeros(0, dtype=bool)
+            same = alike if same is None else same & alike
+        sets.append(frozenset(np.flatnonzero(same).tolist()) if same is not None else frozenset())
+    return sets
 
 
 def _lane_wrappers(kernel) -> dict[str, str]:

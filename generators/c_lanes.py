@@ -41,6 +41,9 @@ _STORE = re.compile(rf"^  if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=({_VAR});$")
 # the arguments every lane shares (the step driver's convention: one array's inputs u, one call's time t and
 # Jacobian coefficients c): read once and broadcast
 SHARED_ARGS = (6, 8, 9)
+# the parameters p: per element, but those every element of the kernel's arrays has alike (a ring's stiffnesses,
+# a tread's friction law) are read from lane 0's alone, one load instead of four (c_kernels.uniform_params)
+PARAMS_ARG = 7
 _LOGIC_NAMES = {"<": "lt", "<=": "le", "==": "eq", "!=": "ne", "&&": "and", "||": "or"}
 # the functions with a four-lane form in the prelude (the same bits lane by lane: fmax / fmin as ftcas_fmax /
 # ftcas_fmin, CasADi's casadi_fmax and casadi_fabs as C99's inside): each was called lane by lane before, some
@@ -174,11 +177,12 @@ def _operand(o: str) -> str:
     return o if re.fullmatch(_VAR, o) else f"ftcas_splat({o})"
 
 
-def _lane_line(line: str) -> str:
+def _lane_line(line: str, uniform: frozenset[int] = frozenset()) -> str:
     if m := _DECL.match(line):
         return f"  ftcas_vd {m[1]};"
     if m := _LOAD.match(line):
-        load = "ftcas_ld1" if int(m[2]) in SHARED_ARGS else "ftcas_ld4"
+        shared = int(m[2]) in SHARED_ARGS or (int(m[2]) == PARAMS_ARG and int(m[3]) in uniform)
+        load = "ftcas_ld1" if shared else "ftcas_ld4"
         return f"  {m[1]}={load}(arg + {LANES * int(m[2])}, {m[3]});"
     if m := _CONST.match(line):
         return f"  {m[1]}=ftcas_splat({m[2]});"
@@ -229,23 +233,25 @@ def _function_lines(body: str, wrapper: str) -> list[str] | None:
     return f[1].split("\n") if f else None
 
 
-def lane_function(body: str, wrapper: str) -> str | None:
+def lane_function(body: str, wrapper: str, uniform: frozenset[int] = frozenset()) -> str | None:
     """C of `wrapper`_x4, the four-lane form of the generated function `wrapper`, or None where its body has a
-    line the rewrite does not know (the driver takes the scalar function there)."""
+    line the rewrite does not know (the driver takes the scalar function there). `uniform`: the parameters (of p
+    as the C functions read it) every element of the kernel's arrays has alike, read from lane 0's alone."""
     lines = _function_lines(body, wrapper)
     if lines is None:
         return None
     try:
-        lane = [_lane_line(line) for line in lines]
+        lane = [_lane_line(line, uniform) for line in lines]
     except NotVectorisable:
         return None
     head = f"static int {wrapper}_x4(const double** arg, double** res, int* iw, double* w, int mem) {{"
     return "\n".join([head, "  (void)iw; (void)w; (void)mem;"] + lane + ["}"])
 
 
-def lane_block(body: str, wrappers: list[str]) -> tuple[str, set[str]]:
-    """C of the four-lane functions of `wrappers` that have one, inside the compiler guard, and their names."""
-    functions = {w: lane_function(body, w) for w in wrappers}
+def lane_block(body: str, wrappers: list[str], uniform: dict[str, frozenset[int]] | None = None) -> tuple[str, set[str]]:
+    """C of the four-lane functions of `wrappers` that have one, inside the compiler guard, and their names;
+    `uniform`: per wrapper, the parameters its lanes read from lane 0's (lane_function)."""
+    functions = {w: lane_function(body, w, (uniform or {}).get(w, frozenset())) for w in wrappers}
     done = {w for w, f in functions.items() if f is not None}
     text = _prelude() + "\n".join(f for f in functions.values() if f is not None) + "\n" + EPILOGUE
     return text, done

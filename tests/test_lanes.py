@@ -9,7 +9,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ftcas.generators.c_kernels import _inline_math, library_sources
+from ftcas.errors import SimulationError
+from ftcas.generators.c_kernels import _inline_math, library_sources, uniform_params
 from ftcas.generators.c_lanes import FUNCTIONS as LANE_FUNCTIONS, lane_block, lane_function
 from ftcas.rigs.benchmark import HUB_WRENCH, Rolling, prepare
 from ftcas.runtime.build import build_shared
@@ -184,3 +185,15 @@ def test_a_tire_rolls_to_the_same_bits_four_elements_at_a_time():
     y_lanes, g_lanes = case.inst.outputs()
     y_scalar, g_scalar = scalar.inst.outputs()
     assert np.array_equal(y_lanes, y_scalar) and np.array_equal(g_lanes, g_scalar, equal_nan=True)
+    # ... with the parameters every element has alike read from lane 0's alone (most of a tread block's and a
+    # belt node's): model data in which one of those differs between elements are refused, not read wrong
+    uniform = uniform_params(flat)
+    tread = next(lay for lay in flat.arrays if lay.name == "tread")
+    node = flat.fused[0]
+    assert len(uniform[tread.kernel_index]) > tread.params.shape[1] // 2
+    assert len(uniform[node.kernel_index]) > node.params.shape[1] // 2
+    column = min(j for j in uniform[tread.kernel_index] if j < tread.params.shape[1])
+    tread.params = tread.params.copy()
+    tread.params[3, column] *= 1.5
+    with pytest.raises(SimulationError, match=f"parameter {column} of array tread differs between elements 3 and 0"):
+        Instance(CompiledModel(flat, case.inst.model.library, True, 0.0))

@@ -17,7 +17,7 @@ from ..modeling.flat import FlatModel
 from ..generators.c_lanes import FUNCTIONS as LANE_FUNCTIONS
 from .build import build_shared
 
-ABI_VERSION = 14
+ABI_VERSION = 15
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -41,7 +41,9 @@ class KernelStruct(C.Structure):
                                                     ("bound_params", _i), ("rows_jac", _fn), ("rows_jac_work", _fn),
                                                     ("nrows_jac", C.c_int), ("rows_jac_entries", _i),
                                                     ("active_reads_modes", C.c_int)] + \
-        [(f + "4", _fn) for f in LANE_FUNCTIONS]     # the table's four-lane entries, in the generator's order
+        [(f + "4", _fn) for f in LANE_FUNCTIONS] + \
+        [("nuniform_params", C.c_int), ("uniform_params", _i)]   # the four-lane entries (the generator's order), and
+    # the parameters those read from lane 0's alone
 
 
 class ArrayStruct(C.Structure):
