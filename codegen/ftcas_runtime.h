@@ -61,8 +61,9 @@ typedef struct {
    * same bits lane by lane; lane l's arguments at arg[4 i + l], its results at res[4 o + l]; the inputs u, time t
    * and coefficients c are the same for every lane, read from lane 0's (generators/c_lanes.py) */
   ftcas_fn residual4, update4, output4, active4, bound4;
-  /* the parameters (of p) the four-lane functions read from lane 0's alone: every element of the kernel's arrays
-   * has each of them alike in the model data the kernels were generated with (ftcas_new checks) */
+  /* the parameters (of p) the four-lane functions read from the array's first element's (arg[40]): every element
+   * of the kernel's arrays has each of them alike in the model data the kernels were generated with (ftcas_new
+   * checks) */
   int nuniform_params;
   const int* uniform_params;
 } ftcas_kernel;

@@ -37,7 +37,7 @@ struct ftcas_instance {
    * result pointers (arg[4 i + l], res[4 o + l]) */
   double *lane_x, *lane_v, *lane_a, *lane_r, *lane_y;
   int lane_stride, lane_ystride;
-  const double* lane_arg[10 * FTCAS_LANES];
+  const double* lane_arg[10 * FTCAS_LANES + 1];   /* ... and the array's first element's parameters (the alike ones) */
   double* lane_res[2 * FTCAS_LANES];
   unsigned char* far;                 /* per element of screened arrays: out of reach for this step */
   unsigned char* far_prev;            /* ... and for the step before: such elements need no mode update */
@@ -482,6 +482,7 @@ static void lanes_gather(ftcas_instance* s, const ftcas_array* a, const int* e, 
     arg[8 * FTCAS_LANES + l] = t;
     arg[9 * FTCAS_LANES + l] = c;
   }
+  arg[10 * FTCAS_LANES] = a->params;  /* the parameters every element has alike (c_lanes.ALIKE_PARAMS_SLOT) */
 }
 
 /* the four-lane function f4 on the n <= FTCAS_LANES elements e[0 .. n) of array a (a short batch is padded as in

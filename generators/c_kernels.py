@@ -83,8 +83,8 @@ def kernel_source(model: FlatModel) -> str:
 
 def uniform_params(model: FlatModel) -> list[frozenset[int]]:
     """Per kernel of the compiled model: the parameters (of p as the C functions read it, Kernel.c_params) that
-    every element of each array of the kernel has alike; its four-lane functions read those from lane 0's alone,
-    and the step checks the model data for them (ftcas_new)."""
+    every element of each array of the kernel has alike; its four-lane functions read those from the array's first
+    element's, and the step checks the model data for them (ftcas_new)."""
     sets = []
     for i, kernel in enumerate(model.c_kernels):
         same = None

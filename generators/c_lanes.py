@@ -3,7 +3,8 @@
 CasADi writes each function as one operation a line on scalar locals. The same lines on
 ``double __attribute__((vector_size(32)))`` locals evaluate four elements of an array in one pass:
 lane l reads its arguments from ``arg[4 i + l]`` and writes its results to ``res[4 o + l]``; the inputs,
-time and coefficients (arguments 6, 8, 9) are every lane's, read from lane 0's. Every
+time and coefficients (arguments 6, 8, 9) are every lane's, read from lane 0's, and the parameters every element
+has alike from the array's first element's (``arg[40]``). Every
 operation is IEEE double arithmetic lane by lane; the inline series of atan2, sin and cos, sqrt (correctly
 rounded in either form), fabs, sign, fmax and fmin run four lanes at once; the other functions (pow, exp,
 floor, ...) are called lane by lane, or once where all four lanes hold the same arguments, so each lane
@@ -42,8 +43,10 @@ _STORE = re.compile(rf"^  if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=({_VAR});$")
 # Jacobian coefficients c): read once and broadcast
 SHARED_ARGS = (6, 8, 9)
 # the parameters p: per element, but those every element of the kernel's arrays has alike (a ring's stiffnesses,
-# a tread's friction law) are read from lane 0's alone, one load instead of four (c_kernels.uniform_params)
+# a tread's friction law) are read once from the array's first element (the driver's arg[4 * 10]: one row for
+# every call, which stays in the cache, instead of four rows a call; c_kernels.uniform_params)
 PARAMS_ARG = 7
+ALIKE_PARAMS_SLOT = LANES * 10
 _LOGIC_NAMES = {"<": "lt", "<=": "le", "==": "eq", "!=": "ne", "&&": "and", "||": "or"}
 # the functions with a four-lane form in the prelude (the same bits lane by lane: fmax / fmin as ftcas_fmax /
 # ftcas_fmin, CasADi's casadi_fmax and casadi_fabs as C99's inside): each was called lane by lane before, some
@@ -181,8 +184,9 @@ def _lane_line(line: str, uniform: frozenset[int] = frozenset()) -> str:
     if m := _DECL.match(line):
         return f"  ftcas_vd {m[1]};"
     if m := _LOAD.match(line):
-        shared = int(m[2]) in SHARED_ARGS or (int(m[2]) == PARAMS_ARG and int(m[3]) in uniform)
-        load = "ftcas_ld1" if shared else "ftcas_ld4"
+        if int(m[2]) == PARAMS_ARG and int(m[3]) in uniform:
+            return f"  {m[1]}=ftcas_ld1(arg + {ALIKE_PARAMS_SLOT}, {m[3]});"
+        load = "ftcas_ld1" if int(m[2]) in SHARED_ARGS else "ftcas_ld4"
         return f"  {m[1]}={load}(arg + {LANES * int(m[2])}, {m[3]});"
     if m := _CONST.match(line):
         return f"  {m[1]}=ftcas_splat({m[2]});"
@@ -236,7 +240,8 @@ def _function_lines(body: str, wrapper: str) -> list[str] | None:
 def lane_function(body: str, wrapper: str, uniform: frozenset[int] = frozenset()) -> str | None:
     """C of `wrapper`_x4, the four-lane form of the generated function `wrapper`, or None where its body has a
     line the rewrite does not know (the driver takes the scalar function there). `uniform`: the parameters (of p
-    as the C functions read it) every element of the kernel's arrays has alike, read from lane 0's alone."""
+    as the C functions read it) every element of the kernel's arrays has alike, read from the array's first
+    element's (arg[40])."""
     lines = _function_lines(body, wrapper)
     if lines is None:
         return None
@@ -250,7 +255,7 @@ def lane_function(body: str, wrapper: str, uniform: frozenset[int] = frozenset()
 
 def lane_block(body: str, wrappers: list[str], uniform: dict[str, frozenset[int]] | None = None) -> tuple[str, set[str]]:
     """C of the four-lane functions of `wrappers` that have one, inside the compiler guard, and their names;
-    `uniform`: per wrapper, the parameters its lanes read from lane 0's (lane_function)."""
+    `uniform`: per wrapper, the parameters its lanes read from the array's first element's (lane_function)."""
     functions = {w: lane_function(body, w, (uniform or {}).get(w, frozenset())) for w in wrappers}
     done = {w for w, f in functions.items() if f is not None}
     text = _prelude() + "\n".join(f for f in functions.values() if f is not None) + "\n" + EPILOGUE

@@ -185,8 +185,8 @@ def test_a_tire_rolls_to_the_same_bits_four_elements_at_a_time():
     y_lanes, g_lanes = case.inst.outputs()
     y_scalar, g_scalar = scalar.inst.outputs()
     assert np.array_equal(y_lanes, y_scalar) and np.array_equal(g_lanes, g_scalar, equal_nan=True)
-    # ... with the parameters every element has alike read from lane 0's alone (most of a tread block's and a
-    # belt node's): model data in which one of those differs between elements are refused, not read wrong
+    # ... with the parameters every element has alike read from the array's first element's (most of a tread
+    # block's and a belt node's): model data in which one of those differs between elements are refused
     uniform = uniform_params(flat)
     tread = next(lay for lay in flat.arrays if lay.name == "tread")
     node = flat.fused[0]

@@ -43,7 +43,7 @@ class KernelStruct(C.Structure):
                                                     ("active_reads_modes", C.c_int)] + \
         [(f + "4", _fn) for f in LANE_FUNCTIONS] + \
         [("nuniform_params", C.c_int), ("uniform_params", _i)]   # the four-lane entries (the generator's order), and
-    # the parameters those read from lane 0's alone
+    # the parameters those read from the array's first element's
 
 
 class ArrayStruct(C.Structure):
