@@ -66,6 +66,10 @@ struct ftcas_instance {
   unsigned char* grounded;            /* per array: some element has a local variable fixed at zero (xmap < 0) */
   int *y_members_ptr, *y_members;     /* per fused array, from y_members_ptr: the arrays whose outputs it gives */
   unsigned char* gout_arrays;         /* ngout x narrays: global output k sums outputs of array ia */
+  /* global output k's terms in runs [gout_run_from, gout_run_to) (from gout_run_ptr[k]): the terms of one screened
+   * array whose outputs in the sums vanish while inactive (gout_run_array, else -1), and runs of the others */
+  int *gout_run_ptr, *gout_run_from, *gout_run_to, *gout_run_array;
+  unsigned char* out_zero;            /* per array: ftcas_outputs found every element out of action, its zeros written */
   double newton_tol, newton_rtol;     /* this instance's convergence test (the model's unless set) */
   double lu_h;                        /* step size the factors in lu belong to; 0: none a step may start from */
   int lu_age;                         /* steps accepted since the factors in lu were made */
@@ -142,7 +146,7 @@ void ftcas_free(ftcas_instance* s) {
   free(s->u); free(s->ua); free(s->u_depth); free(s->modes); free(s->xa); free(s->va); free(s->acc_m);
   free(s->r); free(s->jac); free(s->lu); free(s->dx); free(s->mass); free(s->lu_iwork); free(s->lu_plan); free(s->lu_work); free(s->lu_inv_pivot);
   free(s->xloc); free(s->vloc); free(s->aloc); free(s->uloc); free(s->rloc); free(s->jloc); free(s->yloc); free(s->mloc);
-  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->by_mode); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->iter_checks); free(s->iter_act); free(s->xrun_off); free(s->xrun); free(s->direct_off); free(s->direct); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->y_members_ptr); free(s->y_members); free(s->gout_arrays); free(s->arg); free(s->res); free(s->iw); free(s->w);
+  free(s->y_all); free(s->lane_x); free(s->lane_v); free(s->lane_a); free(s->lane_r); free(s->lane_y); free(s->far); free(s->far_prev); free(s->by_mode); free(s->near); free(s->near_count); free(s->act_last); free(s->y_zeroed); free(s->group_head); free(s->scr_pending); free(s->scr_pending_to); free(s->group_len); free(s->scr_pending_group); free(s->scr_bound_at); free(s->scr_checks); free(s->scr_bound); free(s->scr_act); free(s->iter_checks); free(s->iter_act); free(s->xrun_off); free(s->xrun); free(s->direct_off); free(s->direct); free(s->far_off); free(s->sums_vanish); free(s->gout_want); free(s->array_needed); free(s->grounded); free(s->y_members_ptr); free(s->y_members); free(s->gout_arrays); free(s->gout_run_ptr); free(s->gout_run_from); free(s->gout_run_to); free(s->gout_run_array); free(s->out_zero); free(s->arg); free(s->res); free(s->iw); free(s->w);
   free(s->soil); free(s->soil_cells_buf);
   free(s->sym_pi); free(s->sym_cyc); free(s->sym_cyc_ptr); free(s->sym_lu_perm); free(s->lu_perm_inv);
   free(s->alt_lu); free(s->alt_inv_pivot); free(s->alt_fix_modes_at);
@@ -1305,6 +1309,29 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
       s->gout_arrays[(size_t)k * m->narrays + ia] = 1;
       if (s->sums_vanish[ia] && !m->kernels[m->arrays[ia].kernel].vanishing[local]) s->sums_vanish[ia] = 0;
     }
+  /* the runs of the global outputs' terms (ftcas_outputs passes over those of an array out of action) */
+  {
+    const int nterms = m->ngout ? m->gout_ptr[m->ngout] : 0;
+    s->gout_run_ptr = (int*)calloc((size_t)m->ngout + 1, sizeof(int));
+    s->gout_run_from = (int*)calloc((size_t)nterms + 1, sizeof(int));
+    s->gout_run_to = (int*)calloc((size_t)nterms + 1, sizeof(int));
+    s->gout_run_array = (int*)calloc((size_t)nterms + 1, sizeof(int));
+    s->out_zero = (unsigned char*)calloc(m->narrays ? m->narrays : 1, 1);
+    if (!s->gout_run_ptr || !s->gout_run_from || !s->gout_run_to || !s->gout_run_array || !s->out_zero) ok = 0;
+    for (int k = 0, nrun = 0; k < m->ngout && ok && s->sums_vanish; ++k) {
+      for (int j = m->gout_ptr[k]; j < m->gout_ptr[k + 1]; ++j) {
+        int local = 0;
+        const int ia = array_of_output(m, m->gout_idx[j], &local);
+        const int cls = ia >= 0 && s->sums_vanish[ia] && s->far_off[ia] >= 0 ? ia : -1;
+        if (nrun == s->gout_run_ptr[k] || s->gout_run_array[nrun - 1] != cls) {
+          s->gout_run_from[nrun] = j;
+          s->gout_run_array[nrun++] = cls;
+        }
+        s->gout_run_to[nrun - 1] = j + 1;
+      }
+      s->gout_run_ptr[k + 1] = nrun;
+    }
+  }
   s->gout_want = (unsigned char*)calloc(m->ngout ? m->ngout : 1, 1);
   s->array_needed = (unsigned char*)calloc(m->narrays ? m->narrays : 1, 1);
   s->y_members_ptr = (int*)calloc((size_t)m->narrays + 1, sizeof(int));
@@ -2058,6 +2085,36 @@ static int output_lanes(ftcas_instance* s, int ia, int* e, int n, double* yy) {
   return FTCAS_OK;
 }
 
+/* terms [from, to) of a global output whose terms start at first, into its partial sums: those before grouped in
+ * groups of four, term j into sum[(j - first) % 4], the rest into sum[0] */
+static void gout_terms(const double* yy, const int* idx, int first, int grouped, int from, int to, double* sum) {
+  double s0 = sum[0], s1 = sum[1], s2 = sum[2], s3 = sum[3];
+  int j = from;
+  for (; j < to && j < grouped && ((j - first) & 3); ++j) {
+    const int lane = (j - first) & 3;
+    if (lane == 1) s1 += yy[idx[j]];
+    else if (lane == 2) s2 += yy[idx[j]];
+    else s3 += yy[idx[j]];
+  }
+  for (; j + 3 < to && j + 3 < grouped; j += 4) {
+    s0 += yy[idx[j]];
+    s1 += yy[idx[j + 1]];
+    s2 += yy[idx[j + 2]];
+    s3 += yy[idx[j + 3]];
+  }
+  for (; j < to && j < grouped; ++j) {
+    const int lane = (j - first) & 3;
+    if (lane == 0) s0 += yy[idx[j]];
+    else if (lane == 1) s1 += yy[idx[j]];
+    else s2 += yy[idx[j]];
+  }
+  for (; j < to; ++j) s0 += yy[idx[j]];
+  sum[0] = s0;
+  sum[1] = s1;
+  sum[2] = s2;
+  sum[3] = s3;
+}
+
 int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
   const ftcas_model* m = s->m;
   double* yy = y ? y : (g ? s->y_all : NULL);
@@ -2077,7 +2134,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
     group_bound gb = {0, 0.0};
     gather_cache gc = {-1, -1};
     const int lanes = kk->output4 != 0;
-    int pending[FTCAS_LANES], npending = 0;
+    int pending[FTCAS_LANES], npending = 0, computed = 0;
     gather_inputs(s, a, s->u);
     const unsigned char* on = hint ? s->by_mode + s->far_off[ia] : NULL;   /* active by a mode */
     for (int e = 0; e < a->count; ++e) {
@@ -2112,6 +2169,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
         }
       }
       if (zeroed) zeroed[e] = 0;      /* written below */
+      computed = 1;
       if (lanes) {
         pending[npending++] = e;
         if (npending == FTCAS_LANES) {
@@ -2130,6 +2188,7 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
       const int st = output_lanes(s, ia, pending, npending, yy);
       if (st) return st;
     }
+    s->out_zero[ia] = zeroed && !computed;
   }
   if (g) {
     for (int k = 0; k < m->ngout; ++k) {
@@ -2138,19 +2197,15 @@ int ftcas_outputs(ftcas_instance* s, double* y, double* g) {
         continue;
       }
       /* four partial sums: one chain of additions waited on each one's latency (a hub force sums some 600
-       * element outputs) */
-      const int* idx = m->gout_idx;
-      const int end = m->gout_ptr[k + 1];
-      double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-      int j = m->gout_ptr[k];
-      for (; j + 3 < end; j += 4) {
-        s0 += yy[idx[j]];
-        s1 += yy[idx[j + 1]];
-        s2 += yy[idx[j + 2]];
-        s3 += yy[idx[j + 3]];
-      }
-      for (; j < end; ++j) s0 += yy[idx[j]];
-      g[k] = (s0 + s1) + (s2 + s3);
+       * element outputs); term j of the groups of four into sum (j - first) % 4, those after them into the first,
+       * and the runs of an array out of action (its zeros: the misuse contacts' points, two thirds of a hub force's
+       * terms on a rolling tire) passed over */
+      double sum[4] = {0.0, 0.0, 0.0, 0.0};
+      const int first = m->gout_ptr[k], grouped = first + ((m->gout_ptr[k + 1] - first) & ~3);
+      for (int r = s->gout_run_ptr[k]; r < s->gout_run_ptr[k + 1]; ++r)
+        if (s->gout_run_array[r] < 0 || !s->out_zero[s->gout_run_array[r]])
+          gout_terms(yy, m->gout_idx, first, grouped, s->gout_run_from[r], s->gout_run_to[r], sum);
+      g[k] = (sum[0] + sum[1]) + (sum[2] + sum[3]);
     }
   }
   return FTCAS_OK;
