@@ -58,6 +58,7 @@ struct ftcas_instance {
   int* direct_off;                    /* per array: offset into direct, -1 when no element reads in place */
   unsigned char* direct;              /* ... per element: bits 1, 2, 4 where its q, z, w part lies in one piece in x */
   int act_valid;                      /* act_last is of the state the last accepted step ended at */
+  int mass_diagonal;                  /* the mass and capacity matrix has its diagonal alone (add_inertia) */
   int act_final;                      /* ... and exactly so for the far elements (far_prev): see step_once */
   int* far_off;                       /* per array: offset into far, -1 when not screened */
   unsigned char* sums_vanish;         /* per array: every output of it in a global sum is zero while inactive */
@@ -807,11 +808,15 @@ static void add_inertia(ftcas_instance* s, const double* restrict rate, double c
   const int* restrict ptr = m->mass_rowptr;
   const int* restrict col = m->mass_colind;
   const double* restrict mass = s->mass;
-  /* each row's sum in a local, in the same order (the same bits): through r the compiler reloaded it */
-  for (int i = 0; i < nqz; ++i) {
-    double ri = r[i];
-    for (int k = ptr[i]; k < ptr[i + 1]; ++k) ri += mass[k] * rate[col[k]];
-    r[i] = ri;
+  if (s->mass_diagonal) {             /* one entry a row, its own (lumped masses: a tire), four rows at a time */
+    for (int i = 0; i < nqz; ++i) r[i] += mass[i] * rate[i];
+  } else {
+    /* each row's sum in a local, in the same order (the same bits): through r the compiler reloaded it */
+    for (int i = 0; i < nqz; ++i) {
+      double ri = r[i];
+      for (int k = ptr[i]; k < ptr[i + 1]; ++k) ri += mass[k] * rate[col[k]];
+      r[i] = ri;
+    }
   }
   if (!jac) return;
   const int* restrict to_jac = m->mass_to_jac;
@@ -1093,6 +1098,9 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     return NULL;
   }
   s->m = m;
+  s->mass_diagonal = 1;
+  for (int i = 0; i < m->nq + m->nz && s->mass_diagonal; ++i)
+    s->mass_diagonal = m->mass_rowptr[i] == i && m->mass_rowptr[i + 1] == i + 1 && m->mass_colind[i] == i;
   s->newton_tol = m->newton_tol;
   s->newton_rtol = m->newton_rtol;
   int ok = 1;
