@@ -17,11 +17,9 @@ from __future__ import annotations
 import re
 
 LANES = 4
-# the functions the step driver evaluates lane-wise: its hot loops (Newton iterations, mode updates, outputs) and
-# the step's end check of the elements screened out of it (activity checks and group bounds, a list at a time).
-# The Jacobian's functions run once a factorisation and stay scalar; so do the activity checks inside the
-# iterations, which come one or two at a time between elements that need none (four at a time there: 2 % less on
-# the rt set, no less on the standard one, sixteenth session)
+# the functions the step driver evaluates lane-wise: its hot loops (Newton iterations with their activity checks,
+# mode updates, outputs) and the step's end check of the elements screened out of it (activity checks and group
+# bounds), the checks a list at a time. The Jacobian's functions run once a factorisation and stay scalar
 FUNCTIONS = ("residual", "update", "output", "active", "bound")
 
 _VAR = r"[ar]\d+"
