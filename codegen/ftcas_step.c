@@ -1078,18 +1078,18 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     const ftcas_kernel* k = &m->kernels[a->kernel];
     for (int j = 0; j < k->nuniform_params; ++j) {
       const int p = k->uniform_params[j];
-      for (int e = 1; e < a->count && p < a->np; ++e)
+      if (p >= a->np) {
+        if (err) snprintf(err, errlen, "model data: kernel %s reads parameter %d, array %s has %d", k->name, p, a->name,
+                          a->np);
+        return NULL;
+      }
+      for (int e = 1; e < a->count; ++e)
         if (!(a->params[(size_t)e * a->np + p] == a->params[p])) {
           if (err) snprintf(err, errlen, "model data: parameter %d of array %s differs between elements %d and 0, but "
                             "kernel %s was generated for data where it is alike; regenerate the model's code", p,
                             a->name, e, k->name);
           return NULL;
         }
-      if (p >= a->np) {
-        if (err) snprintf(err, errlen, "model data: kernel %s reads parameter %d, array %s has %d", k->name, p, a->name,
-                          a->np);
-        return NULL;
-      }
     }
   }
   ftcas_instance* s = (ftcas_instance*)calloc(1, sizeof(ftcas_instance));
@@ -2096,31 +2096,21 @@ static int output_lanes(ftcas_instance* s, int ia, int* e, int n, double* yy) {
 /* terms [from, to) of a global output whose terms start at first, into its partial sums: those before grouped in
  * groups of four, term j into sum[(j - first) % 4], the rest into sum[0] */
 static void gout_terms(const double* yy, const int* idx, int first, int grouped, int from, int to, double* sum) {
-  double s0 = sum[0], s1 = sum[1], s2 = sum[2], s3 = sum[3];
   int j = from;
-  for (; j < to && j < grouped && ((j - first) & 3); ++j) {
-    const int lane = (j - first) & 3;
-    if (lane == 1) s1 += yy[idx[j]];
-    else if (lane == 2) s2 += yy[idx[j]];
-    else s3 += yy[idx[j]];
-  }
+  for (; j < to && j < grouped && ((j - first) & 3); ++j) sum[(j - first) & 3] += yy[idx[j]];
+  double s0 = sum[0], s1 = sum[1], s2 = sum[2], s3 = sum[3];
   for (; j + 3 < to && j + 3 < grouped; j += 4) {
     s0 += yy[idx[j]];
     s1 += yy[idx[j + 1]];
     s2 += yy[idx[j + 2]];
     s3 += yy[idx[j + 3]];
   }
-  for (; j < to && j < grouped; ++j) {
-    const int lane = (j - first) & 3;
-    if (lane == 0) s0 += yy[idx[j]];
-    else if (lane == 1) s1 += yy[idx[j]];
-    else s2 += yy[idx[j]];
-  }
-  for (; j < to; ++j) s0 += yy[idx[j]];
   sum[0] = s0;
   sum[1] = s1;
   sum[2] = s2;
   sum[3] = s3;
+  for (; j < to && j < grouped; ++j) sum[(j - first) & 3] += yy[idx[j]];
+  for (; j < to; ++j) sum[0] += yy[idx[j]];
 }
 
 int ftcas_outputs(ftcas_instance* s, double* y, double* g) {

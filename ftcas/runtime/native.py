@@ -42,8 +42,8 @@ class KernelStruct(C.Structure):
                                                     ("nrows_jac", C.c_int), ("rows_jac_entries", _i),
                                                     ("active_reads_modes", C.c_int)] + \
         [(f + "4", _fn) for f in LANE_FUNCTIONS] + \
-        [("nuniform_params", C.c_int), ("uniform_params", _i)]   # the four-lane entries (the generator's order), and
-    # the parameters those read from the array's first element's
+        [("nuniform_params", C.c_int), ("uniform_params", _i)]
+    # ... ending in the four-lane entries (the generator's order) and the parameters those read once an array
 
 
 class ArrayStruct(C.Structure):
