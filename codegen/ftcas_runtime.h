@@ -15,7 +15,7 @@
 extern "C" {
 #endif
 
-#define FTCAS_ABI_VERSION 15
+#define FTCAS_ABI_VERSION 16
 
 /* status codes */
 #define FTCAS_OK 0
@@ -157,7 +157,8 @@ typedef struct {
    * are linear in the inputs, sym_phase = y's nu coefficients and constant, then x's; plus sym_phase_coef[k] times
    * the unknown x[sym_phase_unknown[k]] for k < sym_nphase_unknowns (a free rim's spin). Kept LU factors then
    * serve for at most newton_cyclic_reuse_steps steps, solved in the numbering of the phase they were made
-   * at. sym_period 0: none (or newton_cyclic_reuse_steps 0: unused) */
+   * at. sym_period 0: none (or newton_cyclic_reuse_steps 0: unused). Factors that stop serving a step whose phase
+   * lies more than newton_cyclic_second_set_angle (rad) from theirs (in the shift's grid) are kept as a second set */
   int sym_period;
   const int* sym_perm;
   const double* sym_phase;
@@ -165,6 +166,7 @@ typedef struct {
   const int* sym_phase_unknown;
   const double* sym_phase_coef;
   int newton_cyclic_reuse_steps;
+  double newton_cyclic_second_set_angle;
 } ftcas_model;
 
 typedef struct ftcas_instance ftcas_instance;

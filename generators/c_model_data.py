@@ -117,7 +117,7 @@ static ftcas_model model = {{
   {"&soil" if flat.ground_memory is not None else "0"},
   {sym.period if sym else 0}, {"sym_perm" if sym else "0"}, {"sym_phase" if sym else "0"},
   {len(sym.phase_unknowns) if sym else 0}, {"sym_phase_unknown" if sym else "0"}, {"sym_phase_coef" if sym else "0"},
-  {int(nt.cyclic_reuse_steps) if sym else 0}
+  {int(nt.cyclic_reuse_steps) if sym else 0}, {float(nt.cyclic_second_set_angle) if sym else 0.0!r}
 }};
 
 static const ftcas_model_meta meta = {{"{flat.name}", x_start, mode_start, input_defaults, input_names, output_names}};

@@ -129,6 +129,41 @@ def test_kept_factors_follow_the_patch_and_the_result_stays():
     assert worst(res_sym) < 1.2 and worst(res_plain) < 1.2
 
 
+def test_a_fine_ring_keeps_one_set_of_factors():
+    """The rt set at 120 segments over the cleat (0.2 s): a step is never more than half a segment, 1.5 degrees of
+    the ring, from a set's phase, so factors that stop serving are stale and replaced, not kept as a second set
+    (NewtonOptions.cyclic_second_set_angle). With a second set a quarter segment off, the steps, a quarter segment
+    apart, alternate between the sets, and past the cleat each stale set is refactored in turn: 0.100 against
+    0.153 factorisations a step and 3.05 against 3.10 iterations, the hub forces 0.05 against 0.10 N from a 1e-12
+    roll."""
+    case = prepare(PASSENGER, "rt", segments=120, shapes=3, blocks=15, strips=5, h=2.5e-4, duration=0.2)
+    flat = case.tire.flat
+    assert flat.newton.cyclic_second_set_angle == pytest.approx(2 * math.pi / 240)
+
+    def rolling(**newton):
+        model = dataclasses.replace(flat, newton=dataclasses.replace(flat.newton, **newton))
+        return Rolling("variant", case.tire, Instance(compile_model(model)), case.pressed, case.inputs, case.h)
+
+    res_one, _, st_one = case.roll(1e-5)
+    res_two, _, st_two = rolling(cyclic_second_set_angle=0.25 * 2 * math.pi / 120).roll(1e-5)
+    ref, _, _ = rolling(cyclic_reuse_steps=0).roll(1e-12)
+    assert st_one["factorizations"] < 0.8 * st_two["factorizations"]
+    assert st_one["newton_iterations"] < 1.02 * st_two["newton_iterations"]
+
+    def worst(res):
+        return max(float(np.max(np.abs(res.output(k) - ref.output(k)))) for k in HUB_WRENCH[:3])
+
+    fz = ref.output("hub_force_z")
+    assert fz.max() - fz.min() > 500.0                        # the cleat was met
+    assert worst(res_one) < 1.2 and worst(res_two) < 1.2, (worst(res_one), worst(res_two))
+
+
+def test_a_second_set_angle_must_be_an_angle():
+    for bad in (-0.01, float("nan"), float("inf"), True, "0.02"):
+        with pytest.raises(ModelError, match="cyclic_second_set_angle"):
+            NewtonOptions(cyclic_second_set_angle=bad)
+
+
 def test_a_symmetry_the_arrays_do_not_have_is_refused(loaded):
     tire = loaded[0]
     system = Tire(tire.params, name="broken").system

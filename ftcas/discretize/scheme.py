@@ -118,7 +118,13 @@ class NewtonOptions:
     serving (the cleat, a changed operating condition), and keeps the set it replaces as a second one where
     that stopped serving far from its own phase (half a segment off: it serves the phases between). 0: the
     symmetry is not used (the benchmark's rt set: 0.02 instead of 0.23 factorisations a step for 3.01 instead
-    of 3.04 Newton iterations; a quarter car on its free rim: 0.09 instead of 0.36 and 3.1 instead of 3.5)."""
+    of 3.04 Newton iterations; a quarter car on its free rim: 0.09 instead of 0.36 and 3.1 instead of 3.5).
+    ``cyclic_second_set_angle``: how far (rad of the ring's phase) from their own phase factors must stop serving
+    to be kept as the second set; nearer, they are stale (the state moved on) and replaced. An angle, not a
+    fraction of a segment: a quarter segment at 60 segments (1.5 degrees, 8 mm of a passenger tire's tread), so
+    a ring of 120 segments or more, whose steps never lie that far from a set's phase, keeps one set (the
+    benchmark's 0.2 s rolls at 120 / 240 segments: 0.152 / 0.145 -> 0.100 / 0.090 factorisations a step, 15-16 %
+    faster; a quarter car at 240 segments 0.129 -> 0.101; at 60 segments the same bits as a quarter segment)."""
     tol: float = 1e-10
     rtol: float = 1e-10
     max_iter: int = 12
@@ -128,8 +134,12 @@ class NewtonOptions:
     reuse_steps: int = 4
     fix_switched_rows: bool = True
     cyclic_reuse_steps: int = 1000
+    cyclic_second_set_angle: float = 2 * math.pi / 240
 
     def __post_init__(self):
+        a = self.cyclic_second_set_angle
+        if isinstance(a, bool) or not isinstance(a, (int, float)) or not math.isfinite(a) or a < 0:
+            raise ModelError(f"NewtonOptions.cyclic_second_set_angle must be a finite angle >= 0 (rad), got {a!r}")
         c = self.cyclic_reuse_steps
         if isinstance(c, bool) or not isinstance(c, int) or c < 0:
             raise ModelError(f"NewtonOptions.cyclic_reuse_steps must be a whole number >= 0, got {c!r}")

@@ -17,7 +17,7 @@ from ..modeling.flat import FlatModel
 from ..generators.c_lanes import FUNCTIONS as LANE_FUNCTIONS
 from .build import build_shared
 
-ABI_VERSION = 15
+ABI_VERSION = 16
 STATUS = {0: "ok", 1: "bad input", 2: "Newton failure", 3: "singular Jacobian", 4: "kernel failure",
           5: "bad argument", 6: "out of memory"}
 
@@ -80,7 +80,7 @@ class ModelStruct(C.Structure):
                 ("ngout", C.c_int), ("gout_ptr", _i), ("gout_idx", _i), ("soil", C.POINTER(SoilModelStruct)),
                 ("sym_period", C.c_int), ("sym_perm", _i), ("sym_phase", _d),
                 ("sym_nphase_unknowns", C.c_int), ("sym_phase_unknown", _i), ("sym_phase_coef", _d),
-                ("newton_cyclic_reuse_steps", C.c_int)]
+                ("newton_cyclic_reuse_steps", C.c_int), ("newton_cyclic_second_set_angle", C.c_double)]
 
 
 class StatsStruct(C.Structure):
@@ -202,6 +202,7 @@ class CompiledModel:
             m.sym_phase_unknown = _ip(hold(np.ascontiguousarray(f.symmetry.phase_unknowns, dtype=np.int32)))
             m.sym_phase_coef = _dp(hold(np.ascontiguousarray(f.symmetry.phase_unknown_coefs, dtype=float)))
             m.newton_cyclic_reuse_steps = int(nt.cyclic_reuse_steps)
+            m.newton_cyclic_second_set_angle = float(nt.cyclic_second_set_angle)
         m.nominal = _dp(hold(np.ascontiguousarray(f.nominal, dtype=float)))
         names = hold([n.encode() for n in f.var_names])
         m.var_names = hold((C.c_char_p * max(len(names), 1))(*names))
