@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from ftcas.discretize.scheme import NewtonOptions
-from ftcas.errors import ModelError
+from ftcas.errors import ModelError, SimulationError
 from ftcas.rigs.benchmark import HUB_WRENCH, Rolling, prepare
 from ftcas.rigs.loading import load_deflection, press
-from ftcas.runtime.native import Instance, compile_model
+from ftcas.runtime.native import CompiledModel, Instance, compile_model
 from ftcas.tire.model import Tire
 from helpers import ROOT
 
@@ -158,10 +158,17 @@ def test_a_fine_ring_keeps_one_set_of_factors():
     assert worst(res_one) < 1.2 and worst(res_two) < 1.2, (worst(res_one), worst(res_two))
 
 
-def test_a_second_set_angle_must_be_an_angle():
+def test_a_second_set_angle_must_be_an_angle(loaded):
     for bad in (-0.01, float("nan"), float("inf"), True, "0.02"):
         with pytest.raises(ModelError, match="cyclic_second_set_angle"):
             NewtonOptions(cyclic_second_set_angle=bad)
+    # model data built past the options' check (a host's own C data) are refused when an instance is made
+    tire, inst = loaded[:2]
+    newton = NewtonOptions()
+    object.__setattr__(newton, "cyclic_second_set_angle", float("nan"))
+    flat = dataclasses.replace(tire.flat, newton=newton)
+    with pytest.raises(SimulationError, match="newton_cyclic_second_set_angle must be a finite angle"):
+        Instance(CompiledModel(flat, inst.model.library, True, 0.0))
 
 
 def test_a_symmetry_the_arrays_do_not_have_is_refused(loaded):
