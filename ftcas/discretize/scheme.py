@@ -116,7 +116,7 @@ class NewtonOptions:
     in the shifted numbering, as if they had been made with the contact patch where it is now (to half a
     segment), so their age no longer costs iterations; the contraction test still refactors where they stop
     serving (the cleat, a changed operating condition), and keeps the set it replaces as a second one where
-    that stopped serving far from its own phase (half a segment off: it serves the phases between). 0: the
+    that stopped serving far from its own phase (``cyclic_second_set_angle``: it serves the phases between). 0: the
     symmetry is not used (the benchmark's rt set: 0.02 instead of 0.23 factorisations a step for 3.01 instead
     of 3.04 Newton iterations; a quarter car on its free rim: 0.09 instead of 0.36 and 3.1 instead of 3.5).
     ``cyclic_second_set_angle``: how far (rad of the ring's phase) from their own phase factors must stop serving

@@ -168,8 +168,10 @@ def slope(xs, ys) -> float:
 def benchmark(path: str | Path, duration: float = 1.0, scaling_duration: float = 0.2, progress=None,
               newton_tol: float = STEP_TOL) -> dict:
     configs = []
+    # the fastest of three rolls, as the scaling's: this 2-core machine slows now and then for a few seconds (one
+    # run in eight of the twenty-first session's took 76 instead of 60-62 us a step for the rt set's both rolls)
     for name, c in CONFIGS.items():
-        configs.append(run_config(path, name, duration=duration, newton_tol=newton_tol, repeats=2, **c))
+        configs.append(run_config(path, name, duration=duration, newton_tol=newton_tol, repeats=3, **c))
         if progress:
             progress(name)
     scaling = []
