@@ -158,7 +158,8 @@ typedef struct {
    * the unknown x[sym_phase_unknown[k]] for k < sym_nphase_unknowns (a free rim's spin). Kept LU factors then
    * serve for at most newton_cyclic_reuse_steps steps, solved in the numbering of the phase they were made
    * at. sym_period 0: none (or newton_cyclic_reuse_steps 0: unused). Factors that stop serving a step whose phase
-   * lies more than newton_cyclic_second_set_angle (rad) from theirs (in the shift's grid) are kept as a second set */
+   * lies more than newton_cyclic_second_set_angle (rad), and more than a quarter segment, from theirs (in the
+   * shift's grid) are kept as a second set */
   int sym_period;
   const int* sym_perm;
   const double* sym_phase;

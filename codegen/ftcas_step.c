@@ -106,7 +106,7 @@ struct ftcas_instance {
    * whichever set's phase lies nearer its own in the shift's grid (bank_choose), and a refactorisation
    * replaces the other: factors that stop serving further than second_set_segments from their phase (half a
    * segment: a free rim's tire at 60 segments) leave a set behind them that serves the phases between */
-  double second_set_segments;         /* ftcas_model.newton_cyclic_second_set_angle in segments */
+  double second_set_segments;         /* a quarter segment or newton_cyclic_second_set_angle, the more */
   double* alt_lu;
   double* alt_inv_pivot;
   double* alt_fix_modes_at;
@@ -1133,8 +1133,10 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     s->lu_perm_inv = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
     if (!s->sym_pi || !s->sym_cyc || !s->sym_cyc_ptr || !s->sym_lu_perm || !s->lu_perm_inv) ok = 0;
     for (int k = 0; ok && k < nx; ++k) s->lu_perm_inv[m->lu.perm[k]] = k;
-    /* a ring so fine that no step lies that far from a set's phase keeps one set: alt_lu is never written */
-    s->second_set_segments = m->newton_cyclic_second_set_angle * m->sym_period / 6.283185307179586;
+    /* a ring so fine that no step lies that far from a set's phase keeps one set: alt_lu is never written. At
+     * least a quarter segment: a set that stopped serving nearer its phase has none half a segment off to serve
+     * better (a coarse ring's quarter car: fewer factorisations so) */
+    s->second_set_segments = fmax(0.25, m->newton_cyclic_second_set_angle * m->sym_period / 6.283185307179586);
     if (!(m->newton_cyclic_second_set_angle >= 0.0) || !isfinite(m->newton_cyclic_second_set_angle)) {
       if (err) snprintf(err, errlen, "model data: newton_cyclic_second_set_angle must be a finite angle >= 0 (rad), got %g",
                         m->newton_cyclic_second_set_angle);
@@ -1940,10 +1942,10 @@ static int step_once(ftcas_instance* s, double h, const double* u_next) {
     if ((st = assemble(s, xe, ve, ae, ua, s->modes, t_a, c, s->r, jac))) { exhausted = 0; break; }
     add_inertia(s, ae, c_mass, c_cap, s->r, jac);
     /* factors that stopped serving far from their own phase are kept as the other set (they serve there),
-     * factors that did so near it are stale (the state moved on: a cleat) and are replaced. Far is an angle of
-     * the ring (newton_cyclic_second_set_angle), not a fraction of a segment: at 240 segments a quarter segment
-     * is 2 mm of tread, where factors are stale rather than off, and a second set that far off had the steps,
-     * half a segment apart, alternate between the sets and refactor each stale one in turn past the cleat */
+     * factors that did so near it are stale (the state moved on: a cleat) and are replaced. Far is a quarter
+     * segment and an angle of the ring (newton_cyclic_second_set_angle): at 240 segments a quarter segment is
+     * 2 mm of tread, where factors are stale rather than off, and a second set that far off had the steps, half
+     * a segment apart, alternate between the sets and refactor each stale one in turn past the cleat */
     if (fresh && s->sym_on && s->lu_h == h && bank_mismatch(s, s->sym_phase_f) > s->second_set_segments) bank_swap(s);
     if (fresh && (st = factor(s, t_a))) { exhausted = 0; break; }
     if (fresh) s->lu_h = h;

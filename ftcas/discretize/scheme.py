@@ -120,11 +120,13 @@ class NewtonOptions:
     symmetry is not used (the benchmark's rt set: 0.02 instead of 0.23 factorisations a step for 3.01 instead
     of 3.04 Newton iterations; a quarter car on its free rim: 0.09 instead of 0.36 and 3.1 instead of 3.5).
     ``cyclic_second_set_angle``: how far (rad of the ring's phase) from their own phase factors must stop serving
-    to be kept as the second set; nearer, they are stale (the state moved on) and replaced. An angle, not a
-    fraction of a segment: a quarter segment at 60 segments (1.5 degrees, 8 mm of a passenger tire's tread), so
-    a ring of 120 segments or more, whose steps never lie that far from a set's phase, keeps one set (the
-    benchmark's 0.2 s rolls at 120 / 240 segments: 0.152 / 0.145 -> 0.100 / 0.090 factorisations a step, 15-16 %
-    faster; a quarter car at 240 segments 0.129 -> 0.101; at 60 segments the same bits as a quarter segment)."""
+    to be kept as the second set, and at least a quarter segment; nearer, they are stale (the state moved on) and
+    replaced. An angle, not only a fraction of a segment: a quarter segment at 60 segments (1.5 degrees, 8 mm of
+    a passenger tire's tread), so a ring of 120 segments or more, whose steps never lie that far from a set's
+    phase, keeps one set (the benchmark's 0.2 s rolls at 120 / 240 segments: 0.152 / 0.145 -> 0.100 / 0.090
+    factorisations a step, 15-16 % faster; a quarter car at 240 segments 0.129 -> 0.101), and a ring of 60 or
+    fewer keeps its quarter segment (the angle alone, a tenth of a segment at 24: a quarter car's factorisations
+    a step 0.054 -> 0.061)."""
     tol: float = 1e-10
     rtol: float = 1e-10
     max_iter: int = 12
