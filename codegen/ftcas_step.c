@@ -104,8 +104,8 @@ struct ftcas_instance {
   double sym_phase_f, sym_phase_now;
   /* a second set of factors (a symmetric model): the set a step last replaced, at its own phase. A step takes
    * whichever set's phase lies nearer its own in the shift's grid (bank_choose), and a refactorisation
-   * replaces the other: factors that stop serving further than second_set_segments from their phase (half a
-   * segment: a free rim's tire at 60 segments) leave a set behind them that serves the phases between */
+   * replaces the other: factors that stop serving further than second_set_segments from their phase (a free
+   * rim's tire at 60 segments: half a segment) leave a set behind them that serves the phases between */
   double second_set_segments;         /* a quarter segment or newton_cyclic_second_set_angle, the more */
   double* alt_lu;
   double* alt_inv_pivot;
@@ -1093,6 +1093,11 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
         }
     }
   }
+  if (m->sym_period > 1 && !(m->newton_cyclic_second_set_angle >= 0.0 && isfinite(m->newton_cyclic_second_set_angle))) {
+    if (err) snprintf(err, errlen, "model data: newton_cyclic_second_set_angle must be a finite angle >= 0 (rad), got %g",
+                      m->newton_cyclic_second_set_angle);
+    return NULL;
+  }
   ftcas_instance* s = (ftcas_instance*)calloc(1, sizeof(ftcas_instance));
   if (!s) {
     if (err) snprintf(err, errlen, "out of memory");
@@ -1133,16 +1138,10 @@ ftcas_instance* ftcas_new(const ftcas_model* m, char* err, int errlen) {
     s->lu_perm_inv = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
     if (!s->sym_pi || !s->sym_cyc || !s->sym_cyc_ptr || !s->sym_lu_perm || !s->lu_perm_inv) ok = 0;
     for (int k = 0; ok && k < nx; ++k) s->lu_perm_inv[m->lu.perm[k]] = k;
-    /* a ring so fine that no step lies that far from a set's phase keeps one set: alt_lu is never written. At
-     * least a quarter segment: a set that stopped serving nearer its phase has none half a segment off to serve
-     * better (a coarse ring's quarter car: fewer factorisations so) */
+    /* a ring so fine that no step lies that far from a set's phase keeps one set (alt_lu, allocated, is never
+     * touched). At least a quarter segment: a set that stopped serving nearer its phase has none half a segment
+     * off to serve better (a coarse ring's quarter car: fewer factorisations so) */
     s->second_set_segments = fmax(0.25, m->newton_cyclic_second_set_angle * m->sym_period / 6.283185307179586);
-    if (!(m->newton_cyclic_second_set_angle >= 0.0) || !isfinite(m->newton_cyclic_second_set_angle)) {
-      if (err) snprintf(err, errlen, "model data: newton_cyclic_second_set_angle must be a finite angle >= 0 (rad), got %g",
-                        m->newton_cyclic_second_set_angle);
-      ftcas_free(s);
-      return NULL;
-    }
     s->alt_inv_pivot = dalloc(nx, &ok);
     if (s->lu_plan) s->alt_lu = dalloc((size_t)ftcas_lu_planned_size(&m->lu, s->lu_plan), &ok);
     /* a permutation: each unknown some entry's image once (sym_cyc marks the images, before the cycles) */
